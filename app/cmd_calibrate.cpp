@@ -55,6 +55,57 @@ CsvTable read_existing(const std::string& path, const std::string& option) {
   return CsvTable::read(path);
 }
 
+// A user's UMAT as a law to calibrate: `--laws umat:LIB.so:CMNAME[:NSTATV]` with its PROPS
+// described by `--umat-props name=default:min:max,...` in PROPS order (a built-in law knows
+// its names, defaults and ranges; a foreign library does not, and the global start of the
+// fit needs the ranges). Every evaluation builds the material through make_material, the
+// same path `drive` and `fem` take, so the calibrated PROPS mean the same there.
+constitutive::MaterialInfo umat_law(const std::string& law, const std::string& spec) {
+  if (spec.empty())
+    throw InputError("--laws " + law + ": a UMAT needs --umat-props name=default:min:max,... "
+                     "(its PROPS in order, with the range the fit may search)");
+  constitutive::MaterialInfo info;
+  info.name = law;
+  // CMNAME: the last field, or the one before a numeric NSTATV.
+  std::vector<std::string> parts;
+  std::stringstream ss(law);
+  for (std::string f; std::getline(ss, f, ':');) parts.push_back(f);
+  std::size_t c = parts.size() - 1;
+  if (c > 2 && !parts[c].empty() && parts[c].find_first_not_of("0123456789") == std::string::npos) --c;
+  info.cmname_prefix = parts[c];
+  info.description = "user UMAT " + law;
+  for (const auto& item : split_list(spec)) {
+    const auto eq = item.find('=');
+    std::vector<std::string> v;
+    if (eq != std::string::npos) {
+      std::stringstream vs(item.substr(eq + 1));
+      for (std::string f; std::getline(vs, f, ':');) v.push_back(f);
+    }
+    double d = 0, lo = 0, hi = 0;
+    try {
+      if (v.size() != 3) throw std::invalid_argument("fields");
+      d = std::stod(v[0]);
+      lo = std::stod(v[1]);
+      hi = std::stod(v[2]);
+    } catch (const std::exception&) {
+      throw InputError("--umat-props '" + item + "': expected name=default:min:max (e.g. E=1e8:1e6:1e10)");
+    }
+    if (!(lo <= d && d <= hi))
+      throw InputError("--umat-props '" + item + "': expected min <= default <= max");
+    info.parameters.push_back({item.substr(0, eq), "", "PROPS(" + std::to_string(info.parameters.size() + 1) + ")", d, lo, hi});
+  }
+  info.make = [law](const std::vector<double>& props) {
+    std::string text;
+    char buf[32];
+    for (double x : props) {
+      std::snprintf(buf, sizeof buf, "%.17g", x);
+      text += (text.empty() ? "" : ",") + std::string(buf);
+    }
+    return constitutive::make_material(law, text);
+  };
+  return info;
+}
+
 class CalibrateCommand final : public cli::Command {
  public:
   std::string name() const override { return "calibrate"; }
@@ -68,6 +119,7 @@ class CalibrateCommand final : public cli::Command {
     o.add("q", q_, "probe state q [Pa] of the envelope(s), see --p", -1e12, 1e12);
     o.add("biaxial", biaxial_, "biaxial.csv file(s), comma-separated: failure line and law fits");
     o.add("laws", laws_, "laws to fit through the point driver, comma-separated (e.g. drucker-prager,ep2z)");
+    o.add("umat-props", umat_props_, "PROPS of a umat:LIB.so:CMNAME law in --laws: name=default:min:max,... in PROPS order");
     o.add("fit", fit_, "PROPS names to fit (comma-separated; empty: all) for every law in --laws");
     o.add("start", start_, "start PROPS of the law fits as name=value pairs (one law) or a params.json");
     o.add("stairs", stairs_, "stairs.csv (step_Pa, delta_eps): superposition extrapolation");
@@ -175,7 +227,11 @@ class CalibrateCommand final : public cli::Command {
 
     // ---------------------------------------------------------------- laws
     for (const auto& law : split_list(laws_)) {
-      const auto& info = constitutive::find_material(law);
+      const bool user_umat = law.rfind("umat:", 0) == 0;
+      const constitutive::MaterialInfo info =
+          user_umat ? umat_law(law, umat_props_) : constitutive::find_material(law);
+      // A file name for the fit table: a UMAT's law name holds a path.
+      const std::string tag = user_umat ? "umat_" + info.cmname_prefix : law;
       LawCalibrationOptions o;
       o.fit = split_list(fit_);
       o.global_evaluations = global_evaluations_;
@@ -192,7 +248,7 @@ class CalibrateCommand final : public cli::Command {
       progress.finish();
       spdlog::info("{}: {} evaluations in {:.1f} s", law, fit.evaluations, fit.seconds);
       params.add_model(law, fit.model);
-      fit.table.write(ctx.out / ("law_" + law + "_fit.csv"), prov);
+      fit.table.write(ctx.out / ("law_" + tag + "_fit.csv"), prov);
       law_groups_[law] = fit.groups_json();
     }
     if (!law_groups_.empty()) params.add_section("law_fit_groups", law_groups_);
@@ -238,7 +294,7 @@ class CalibrateCommand final : public cli::Command {
   }
 
  private:
-  std::string envelope_, biaxial_, laws_, fit_, start_, stairs_, yield_;
+  std::string envelope_, biaxial_, laws_, fit_, start_, stairs_, yield_, umat_props_;
   double p_ = 0.0, q_ = 0.0, tolerance_ = 0.0, p0_ = 1e6;
   int min_directions_ = 8, global_evaluations_ = 150, probe_increments_ = 2, biaxial_increments_ = 80,
       approach_increments_ = 20;
