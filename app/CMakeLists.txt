@@ -8,6 +8,16 @@ if(SOILPROBE_WITH_DEALII)
   target_link_libraries(soilprobe PRIVATE soilprobe_fem)
   target_compile_definitions(soilprobe PRIVATE SOILPROBE_WITH_DEALII=1)
 endif()
+# MPI for the DEM campaigns (app/campaign_mpi.hpp): linked only into the executable; without
+# it (or with -DSOILPROBE_WITH_MPI=OFF) every command runs as one rank.
+option(SOILPROBE_WITH_MPI "MPI ranks for the DEM campaigns (mpirun -n K soilprobe probe ...)" ON)
+if(SOILPROBE_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_link_libraries(soilprobe PRIVATE MPI::MPI_C)
+    target_compile_definitions(soilprobe PRIVATE SOILPROBE_WITH_MPI=1)
+  endif()
+endif()
 soilprobe_target_defaults(soilprobe)
 target_compile_definitions(soilprobe PRIVATE SOILPROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

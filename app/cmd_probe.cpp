@@ -75,25 +75,29 @@ class ProbeCommand final : public cli::Command {
                                   {"amplitude", env.amplitude}, {"directions", env.directions}};
       const dem::Campaign campaign(ctx.out / sub, sha256_hex(key.dump()));
       Progress progress("probe " + sub, env.directions);
-      dem::CampaignOptions o;
-      o.workers = dem_.worker_count();
-      o.max_new_runs = dem_.max_runs;
+      dem::CampaignOptions o = dem_.campaign_options();
       o.progress = [&](int done, int) { progress.update(done); };
       dem::CampaignReport rep;
       auto r = dem::run_envelope(start, env, s, campaign, o, &rep);
       progress.finish();
-      spdlog::info("probe {}: {} runs computed, {} reused, {} pending", sub, rep.computed, rep.reused,
-                   rep.pending);
+      spdlog::info("probe {}: {} runs computed, {} reused, {} gathered from other ranks, {} pending", sub,
+                   rep.computed, rep.reused, rep.gathered, rep.pending);
       return std::make_pair(r, rep);
     };
     const auto [responses, report] = envelope(settings, "runs");
-    if (report.pending > 0) {
-      spdlog::warn("probe: {} of {} probes pending (--max-runs); rerun to finish", report.pending,
+    // MPI: rank 0 holds the gathered campaign and writes the output; every rank follows its
+    // verdict on whether the campaign is complete (--max-runs), so all take the same path.
+    const app::MpiSession& mpi = app::MpiSession::get();
+    const bool writer = mpi.rank() == 0;
+    const bool complete = mpi.broadcast(report.pending == 0 ? "1" : "0") == "1";
+    if (!complete) {
+      if (writer) spdlog::warn("probe: {} of {} probes pending (--max-runs); rerun to finish", report.pending,
                    env.directions);
       return 0;
     }
+    if (!writer && !dem_.quasi_static_check) return 0;
     CsvTable table = envelope_table(responses, strain_ == "walls");
-    table.write(ctx.out / schema::kEnvelopeCsv, prov);
+    if (writer) table.write(ctx.out / schema::kEnvelopeCsv, prov);
 
     nlohmann::json summary = {{schema::key::program, "probe"},
                               {schema::key::material, "dem"},
@@ -116,6 +120,7 @@ class ProbeCommand final : public cli::Command {
 
     if (dem_.quasi_static_check) {
       const auto [half, half_report] = envelope(dem_.probe_settings(0.5), "runs_half_t0");
+      if (!writer) return 0;
       if (half_report.pending > 0) {
         spdlog::warn("probe: quasi-static check pending (--max-runs); rerun to finish");
       } else {

@@ -9,7 +9,9 @@
 #include <string>
 #include <thread>
 
+#include "app/campaign_mpi.hpp"
 #include "common/cli.hpp"
+#include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/provenance.hpp"
 #include "dem/campaign.hpp"
@@ -71,8 +73,21 @@ struct DemExperimentOptions {
     s.rve_diameter_ell = rve_diameter;
     return s;
   }
+  /// --workers, or the machine's cores shared among the MPI ranks on it.
   int worker_count() const {
-    return workers > 0 ? workers : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    if (workers > 0) return workers;
+    const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    return std::max(1, cores / MpiSession::get().local_ranks());
+  }
+  /// The campaign options of this process: workers, --max-runs, its MPI share and gather.
+  dem::CampaignOptions campaign_options() const {
+    dem::CampaignOptions o;
+    o.workers = worker_count();
+    o.max_new_runs = max_runs;
+    o.rank = MpiSession::get().rank();
+    o.ranks = MpiSession::get().ranks();
+    o.gather = campaign_gather();
+    return o;
   }
   std::filesystem::path state_file() const {
     if (state.empty())
@@ -82,23 +97,30 @@ struct DemExperimentOptions {
 };
 
 /// A start state brought to `target` and relaxed, cached in `dir` under `fingerprint`
-/// (a killed run does not redo the approach). Returns the relaxed simulation.
+/// (a killed run does not redo the approach). Returns the relaxed simulation, always as
+/// restored from the state file, so that a first run, a resumed run and every MPI rank
+/// clone bit-identical states. Under MPI only rank 0 computes (and caches); the others
+/// receive the state file's bytes from it (app/campaign_mpi.hpp).
 inline dem::Simulation cached_start_state(const std::filesystem::path& dir, const std::string& fingerprint,
                                           const std::function<dem::Simulation()>& compute) {
-  const dem::Campaign cache(dir, fingerprint);
-  const std::filesystem::path file = dir / "start.state";
-  std::error_code ec;
-  if (cache.finished("start") && std::filesystem::exists(file, ec)) {
-    dem::SimulationState st = dem::load_state(file);
-    if (sha256_file(file) == cache.finished("start")->value("sha256", std::string()))
-      return dem::Simulation(std::move(st));
+  const MpiSession& mpi = MpiSession::get();
+  std::string bytes;
+  if (mpi.rank() == 0) {
+    const dem::Campaign cache(dir, fingerprint);
+    const std::filesystem::path file = dir / "start.state";
+    std::filesystem::create_directories(dir);
+    std::error_code ec;
+    const auto stored = cache.finished("start");
+    if (!(stored && std::filesystem::exists(file, ec) &&
+          sha256_file(file) == stored->value("sha256", std::string()))) {
+      const dem::Simulation sim = compute();
+      dem::save_state(sim, file);
+      cache.store("start", nlohmann::json{{"sha256", sha256_file(file)}});
+    }
+    bytes = read_file(file);
   }
-  dem::Simulation sim = compute();
-  dem::save_state(sim, file);
-  const std::string sha = sha256_file(file);
-  std::filesystem::remove(dir / "start.json", ec);
-  cache.run({{"start", [&] { return nlohmann::json{{"sha256", sha}}; }}}, {});
-  return sim;
+  bytes = mpi.broadcast(std::move(bytes));
+  return dem::Simulation(dem::deserialize_state(bytes, (dir / "start.state").string()));
 }
 
 }  // namespace soilprobe::app

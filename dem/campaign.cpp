@@ -38,6 +38,12 @@ std::optional<nlohmann::json> Campaign::finished(const std::string& key) const {
   }
 }
 
+void Campaign::store(const std::string& key, const nlohmann::json& result) const {
+  if (!valid_key(key)) throw InputError("campaign: run key '" + key + "' must match [A-Za-z0-9_.-]+");
+  const nlohmann::json stored = {{"fingerprint", fingerprint_}, {"key", key}, {"result", result}};
+  write_file_atomic(file(key), stored.dump(1));
+}
+
 std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<CampaignRun>& runs,
                                                          const CampaignOptions& o,
                                                          CampaignReport* report) const {
@@ -76,8 +82,7 @@ std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<Campa
       const std::size_t k = todo[t];
       try {
         nlohmann::json result = runs[k].compute();
-        nlohmann::json stored = {{"fingerprint", fingerprint_}, {"key", runs[k].key}, {"result", result}};
-        write_file_atomic(file(runs[k].key), stored.dump(1));
+        store(runs[k].key, result);
         std::lock_guard<std::mutex> lock(mutex);
         results[k] = std::move(result);
         ++rep.computed;
@@ -100,6 +105,18 @@ std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<Campa
     for (std::thread& t : pool) t.join();
   }
   if (first_error) std::rethrow_exception(first_error);
+  if (o.gather) {
+    std::vector<std::string> keys;
+    for (const CampaignRun& r : runs) keys.push_back(r.key);
+    std::vector<bool> had(n);
+    for (std::size_t k = 0; k < n; ++k) had[k] = results[k].has_value();
+    o.gather(keys, results);
+    for (std::size_t k = 0; k < n; ++k)
+      if (!had[k] && results[k]) {
+        store(runs[k].key, *results[k]);
+        ++rep.gathered;
+      }
+  }
   for (const auto& r : results)
     if (!r) ++rep.pending;
   if (report) *report = rep;

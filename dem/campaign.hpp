@@ -17,8 +17,12 @@
 // exception of a run stops the hand-out of new runs and is rethrown after the running
 // runs finish (their results are kept on disk).
 //
-// MPI. With `rank` and `ranks` a campaign computes only the runs k with k % ranks == rank;
-// gathering the results on rank 0 is the caller's (app/campaign_mpi.hpp).
+// MPI. With `rank` and `ranks` a campaign computes only the runs k with k % ranks == rank.
+// The results are then gathered through `gather` (set by app/campaign_mpi.hpp; this library
+// does not link MPI): it is called on every rank with the run keys and this rank's results,
+// after the rank's share is done, and fills in (on rank 0) the results the other ranks
+// computed; the campaign writes those to its folder like its own, so rank 0's folder holds
+// the whole campaign and a rerun (with or without MPI) resumes from it.
 #pragma once
 
 #include <atomic>
@@ -45,12 +49,17 @@ struct CampaignOptions {
   /// Called after each finished run with (finished, total), from the worker threads
   /// (serialized by the campaign).
   std::function<void(int, int)> progress;
+  /// MPI gather (see the file comment); empty: none.
+  std::function<void(const std::vector<std::string>& keys,
+                     std::vector<std::optional<nlohmann::json>>& results)>
+      gather;
 };
 
 struct CampaignReport {
   int computed = 0;  ///< runs computed now
   int reused = 0;    ///< runs found finished on disk
-  int pending = 0;   ///< runs neither (max_new_runs reached, or another rank's share)
+  int gathered = 0;  ///< runs received from other ranks (MPI)
+  int pending = 0;   ///< runs none of these (max_new_runs reached, or another rank's share)
 };
 
 class Campaign {
@@ -65,6 +74,8 @@ class Campaign {
 
   /// The stored result of a run, if it is finished with this campaign's fingerprint.
   std::optional<nlohmann::json> finished(const std::string& key) const;
+  /// Stores a finished run's result (atomically), as run() does after computing it.
+  void store(const std::string& key, const nlohmann::json& result) const;
 
   const std::filesystem::path& dir() const { return dir_; }
   const std::string& fingerprint() const { return fingerprint_; }

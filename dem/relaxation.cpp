@@ -41,15 +41,12 @@ RelaxationRatios relaxation_ratios(const Simulation& sim) {
   const EquilibriumMeasures m = sim.equilibrium();
   RelaxationRatios r;
   r.wall = m.max_wall_stress_error;
-  double elastic = 0.0;
-  for (const ContactRecord& c : sim.contacts()) elastic += c.force_on_j.squaredNorm();
-  elastic /= 2.0 * sim.parameters().k_n;
-  if (m.contacts == 0 || !(m.mean_contact_force > 0.0) || !(elastic > 0.0)) {
+  if (m.contacts == 0) {
     r.kinetic = r.unbalanced = INFINITY;
     return r;
   }
-  r.kinetic = m.kinetic_energy / elastic;
-  r.unbalanced = m.mean_unbalanced_force / m.mean_contact_force;
+  r.kinetic = m.kinetic_ratio();
+  r.unbalanced = m.unbalanced_ratio();
   return r;
 }
 
@@ -65,22 +62,12 @@ std::string RelaxationOutcome::describe() const {
 RelaxationOutcome relax(Simulation& sim, const RelaxationCriterion& c,
                         const std::function<void(const Simulation&)>& observer) {
   c.validate("relaxation");
-  const double ts = sim.parameters().t_s();
-  const double t_start = sim.time(), t_max = t_start + c.max_time_ratio * ts;
-  const std::int64_t s_start = sim.step_count();
+  const RelaxationResult r = relax_to_equilibrium(sim, c, observer);
   RelaxationOutcome out;
-  while (sim.time() < t_max) {
-    sim.advance_to(std::min(t_max, sim.time() + c.check_interval_ratio * ts));
-    if (observer) observer(sim);
-    out.ratios = relaxation_ratios(sim);
-    if (out.ratios.kinetic <= c.kinetic_ratio && out.ratios.unbalanced <= c.unbalanced_ratio &&
-        out.ratios.wall <= c.wall_stress_tolerance) {
-      out.converged = true;
-      break;
-    }
-  }
-  out.duration = sim.time() - t_start;
-  out.steps = sim.step_count() - s_start;
+  out.converged = r.converged;
+  out.duration = r.duration;
+  out.steps = r.steps;
+  out.ratios = relaxation_ratios(sim);
   return out;
 }
 

@@ -9,27 +9,29 @@
 //   unbalanced force  mean |net force on a particle| <= unbalanced_ratio x mean |F_c|
 //   wall stress       max |wall stress - demanded| / demanded <= wall_stress_tolerance
 //
-// The measures are those of dem/loading.hpp's criterion; this file exists so that the
-// experiments depend only on Simulation's public API, and because the experiments need a
-// STRICT criterion: a state relaxed to a kinetic ratio of 1e-4 still creeps by strains of
-// ~1e-3 at q/p = 0.3 (docs/dem-experiments.md); increments are measured only after the
-// creep has died out, at unbalanced and wall ratios ~1e-8 (experiment_equilibrium()).
+// ONE criterion: RelaxationCriterion IS the engine's EquilibriumCriterion (dem/loading.hpp;
+// same fields, same defaults) and relax() runs the engine's relax_to_equilibrium(), which
+// evaluates the measures with Simulation::equilibrium(). This file only adds what the
+// experiments need on top: input validation naming the command-line keys, the JSON of the
+// criterion (it enters campaign fingerprints), a readable outcome, and the STRICT
+// criterion of incremental experiments: a state relaxed to a kinetic ratio of 1e-4 still
+// creeps by strains of ~1e-3 at q/p = 0.3 (docs/dem-experiments.md); increments are
+// measured only after the creep has died out, at unbalanced and wall ratios ~1e-8
+// (experiment_equilibrium()).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <string>
 
+#include "dem/loading.hpp"
 #include "dem/simulation.hpp"
 
 namespace soilprobe::dem {
 
-struct RelaxationCriterion {
-  double kinetic_ratio = 1e-4;
-  double unbalanced_ratio = 1e-2;
-  double wall_stress_tolerance = 1e-2;
-  double check_interval_ratio = 5.0;  ///< time between checks / t_s
-  double max_time_ratio = 2e4;        ///< give up after this time / t_s
+/// The engine's criterion (fields and defaults from EquilibriumCriterion) with the
+/// experiments' validation and JSON.
+struct RelaxationCriterion : EquilibriumCriterion {
   void validate(const std::string& where) const;
   nlohmann::json to_json() const;
 };
@@ -51,8 +53,8 @@ struct RelaxationOutcome {
   std::string describe() const;
 };
 
-/// Steps until the criterion holds or max_time passes (converged = false). `observer`, if
-/// set, is called at every check.
+/// Steps until the criterion holds or max_time passes (converged = false): the engine's
+/// relax_to_equilibrium() after validate(). `observer`, if set, is called every 1000 steps.
 RelaxationOutcome relax(Simulation& sim, const RelaxationCriterion& criterion,
                         const std::function<void(const Simulation&)>& observer = {});
 

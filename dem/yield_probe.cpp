@@ -1,0 +1,121 @@
+#include "dem/yield_probe.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "common/conventions.hpp"
+#include "common/error.hpp"
+#include "common/log.hpp"
+#include "dem/stress_probe.hpp"
+
+namespace soilprobe::dem {
+
+void YieldSettings::validate(const std::string& where) const {
+  loading.validate(where);
+  loading.relaxation.validate(where);
+  if (increments < 2)
+    throw InputError(describe_bad_value(where, "increments", ">= 2 ramps per reload",
+                                        std::to_string(increments)));
+}
+
+nlohmann::json YieldSettings::to_json() const {
+  return {{"alpha4", loading.alpha4},
+          {"relaxation", loading.relaxation.to_json()},
+          {"require_equilibrium", loading.require_equilibrium},
+          {"increments", increments}};
+}
+
+YieldPointEstimate ReloadResult::yield_point(double compliance_ratio) const {
+  return detect_yield_point(rows, compliance_ratio);
+}
+
+nlohmann::json ReloadResult::to_json() const {
+  nlohmann::json rs = nlohmann::json::array();
+  for (const auto& r : rows) rs.push_back({r.reload_Pa, r.p_Pa, r.q_Pa, r.de, r.dgamma});
+  return {{"theta_deg", theta_deg},   {"rows", rs},
+          {"complete", complete},     {"stopped_by", stopped_by},
+          {"ramp_steps", cost.ramp_steps}, {"relax_steps", cost.relax_steps},
+          {"seconds", seconds}};
+}
+
+ReloadResult ReloadResult::from_json(const nlohmann::json& j) {
+  ReloadResult r;
+  r.theta_deg = j.at("theta_deg");
+  for (const auto& x : j.at("rows"))
+    r.rows.push_back(schema::YieldRow{r.theta_deg, x.at(0), x.at(1), x.at(2), x.at(3), x.at(4)});
+  r.complete = j.at("complete");
+  r.stopped_by = j.at("stopped_by");
+  r.cost.ramp_steps = j.at("ramp_steps");
+  r.cost.relax_steps = j.at("relax_steps");
+  r.seconds = j.at("seconds");
+  return r;
+}
+
+ReloadResult run_reload(const Simulation& unloaded, const loading::YieldProbing& prog,
+                        double theta_rad, const YieldSettings& settings) {
+  const auto clock0 = std::chrono::steady_clock::now();
+  prog.validate("yield");
+  settings.validate("yield");
+  ReloadResult res;
+  res.theta_deg = rad_to_deg(theta_rad);
+  Simulation sim = unloaded;
+  sim.set_threads(1);  // one core per run: the campaign runs the directions in parallel
+  const loading::StressPoint b = demanded_stress_point(sim);
+  res.rows.push_back({res.theta_deg, 0.0, b.p_Pa, b.q_Pa, 0.0, 0.0});
+  LoadingSettings ls = settings.loading;
+  ls.require_equilibrium = true;  // a non-converged relaxation ends the curve (below)
+  for (int k = 1; k <= settings.increments; ++k) {
+    const double s = prog.reload_length_Pa * k / settings.increments;
+    const loading::StressPoint target{b.p_Pa + s * std::cos(theta_rad),
+                                      b.q_Pa + s * std::sin(theta_rad)};
+    char what[128];
+    std::snprintf(what, sizeof what, "yield: reload theta = %.1f deg, point %d of %d", res.theta_deg,
+                  k, settings.increments);
+    if (!(target.sigma_l_Pa() > 0.0) || !(target.sigma_a_Pa() > 0.0)) {
+      // A principal stress would turn tensile: a granular sample cannot be loaded there.
+      res.complete = false;
+      res.stopped_by = std::string(what) + ": the target has a non-compressive principal stress";
+      break;
+    }
+    try {
+      res.cost.add(ramp_and_relax(sim, target, ls, what));
+    } catch (const ComputationError& e) {
+      // The sample flows (no equilibrium at this stress): the curve ends at the last
+      // equilibrium point, the state beyond it is not recorded.
+      res.complete = false;
+      res.stopped_by = e.what();
+      spdlog::info("{}", e.what());
+      break;
+    }
+    const auto [de, dg] = frame_strain(unloaded, sim);
+    res.rows.push_back({res.theta_deg, s, target.p_Pa, target.q_Pa, de, dg});
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  return res;
+}
+
+std::vector<ReloadResult> run_yield_probing(const Simulation& unloaded,
+                                            const loading::YieldProbing& prog,
+                                            const YieldSettings& settings, const Campaign& campaign,
+                                            const CampaignOptions& options, CampaignReport* report) {
+  prog.validate("yield");
+  settings.validate("yield");
+  const std::vector<double> dirs = prog.directions();
+  std::vector<CampaignRun> runs;
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    char key[32];
+    std::snprintf(key, sizeof key, "reload_%03zu", k);
+    const double th = dirs[k];
+    runs.push_back({key, [&unloaded, &prog, &settings, th] {
+                      return run_reload(unloaded, prog, th, settings).to_json();
+                    }});
+  }
+  const auto results = campaign.run(runs, options, report);
+  std::vector<ReloadResult> out;
+  for (const auto& r : results)
+    if (r) out.push_back(ReloadResult::from_json(*r));
+  return out;
+}
+
+}  // namespace soilprobe::dem
