@@ -5,7 +5,8 @@
 namespace soilprobe::dem {
 
 ContactForce ContactLaw::evaluate(const ContactGeometry& g, const ContactBody& i,
-                                  const ContactBody& j, double dt, double* xi) const {
+                                  const ContactBody& j, const PairConstants& pair, double dt,
+                                  double* xi) const {
   ContactForce out;
   const double c_len = g.contact_line.norm();
   if (!(g.area > 0.0) || !(c_len > 0.0)) {
@@ -23,8 +24,7 @@ ContactForce ContactLaw::evaluate(const ContactGeometry& g, const ContactBody& i
   const double vt = v.dot(t);
 
   // Elastic normal force, f_n = k_n A / L_c with 1/L_c = (1/R_i + 1/R_j)/2.
-  const double inv_lc = 0.5 * (1.0 / i.radius + 1.0 / j.radius);
-  const double fn = k_n * g.area * inv_lc;
+  const double fn = k_n * g.area * pair.inv_contact_length;
 
   // Cundall–Strack spring: integrate the tangential velocity, cap at the Coulomb limit.
   double s = *xi + vt * dt;
@@ -38,14 +38,14 @@ ContactForce ContactLaw::evaluate(const ContactGeometry& g, const ContactBody& i
   *xi = s;
 
   // Viscous damping with the effective mass.
-  // m = (1/m_i + 1/m_j)^-1; an infinite mass (a fixed support) gives m = the other mass.
-  const double m = 1.0 / (1.0 / i.mass + 1.0 / j.mass);
+  const double m = pair.effective_mass;
   const double normal = fn - m * gamma_n * vn;
   const double tangential = ft - m * gamma_t * vt;
 
   out.force_on_j = normal * n + tangential * t;
   out.torque_on_j = cross(lj, out.force_on_j);
   out.torque_on_i = -cross(li, out.force_on_j);
+  out.normal = n;
   out.normal_elastic = fn;
   out.tangential_elastic = ft;
   return out;

@@ -55,7 +55,17 @@ struct ContactForce {
   double torque_on_j = 0.0;        ///< (c - x_j) x F [N]
   double normal_elastic = 0.0;     ///< f_n = k_n A / L_c [N/m]
   double tangential_elastic = 0.0; ///< f_t = -k_t xi [N/m]
+  Eigen::Vector2d normal = Eigen::Vector2d::Zero();  ///< unit n from i into j
   bool sliding = false;            ///< the Coulomb limit is active
+};
+
+/// What a contact law needs of a pair that does not change while the pair exists: the
+/// inverse contact length 1/L_c = (1/R_i + 1/R_j)/2 and the effective mass
+/// m = (1/m_i + 1/m_j)^-1. The DEM caches them per candidate pair (four divisions less
+/// per contact and step); ContactLaw::pair_constants is the one place they are defined.
+struct PairConstants {
+  double inv_contact_length = 0.0;  ///< 1/L_c [1/m]
+  double effective_mass = 0.0;      ///< m [kg/m]
 };
 
 /// The material constants of the contact law, from DemParameters.
@@ -70,7 +80,22 @@ struct ContactLaw {
   /// *xi is the elastic tangential displacement at the start of the step, on exit at its
   /// end. A zero area (or a zero contact line) gives no force and resets *xi to 0.
   ContactForce evaluate(const ContactGeometry& g, const ContactBody& i, const ContactBody& j,
-                        double dt, double* xi) const;
+                        double dt, double* xi) const {
+    return evaluate(g, i, j, pair_constants(i, j), dt, xi);
+  }
+  /// The same with the pair's constants precomputed (bit for bit the same result).
+  ContactForce evaluate(const ContactGeometry& g, const ContactBody& i, const ContactBody& j,
+                        const PairConstants& pair, double dt, double* xi) const;
+
+  /// 1/L_c and m of bodies of radii R and masses m (an infinite mass, a fixed support,
+  /// gives m = the other mass).
+  static PairConstants pair_constants(double radius_i, double mass_i, double radius_j,
+                                      double mass_j) {
+    return {0.5 * (1.0 / radius_i + 1.0 / radius_j), 1.0 / (1.0 / mass_i + 1.0 / mass_j)};
+  }
+  static PairConstants pair_constants(const ContactBody& i, const ContactBody& j) {
+    return pair_constants(i.radius, i.mass, j.radius, j.mass);
+  }
 };
 
 /// 2D cross product a x b (the z component).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "common/error.hpp"
@@ -33,6 +34,21 @@ struct TaggedPolygon {
       ++n;
     }
   }
+  int size() const { return n; }
+  double px(int k) const { return x[k]; }
+  double py(int k) const { return y[k]; }
+  unsigned char tag(int k) const { return on_a[k]; }
+};
+
+// Polygon a itself as the input of the first clip (every edge a's): saves copying a into
+// a TaggedPolygon for the common contact that is cut by one or two edges of b.
+struct PolygonA {
+  const Eigen::Vector2d* v;
+  int n;
+  int size() const { return n; }
+  double px(int k) const { return v[k].x(); }
+  double py(int k) const { return v[k].y(); }
+  unsigned char tag(int) const { return 1; }
 };
 
 // Sutherland–Hodgman step: keep the part of `in` left of the directed line q0 -> q0 + e
@@ -45,13 +61,14 @@ struct TaggedPolygon {
 // contact, so the first pass (distances only) saves the copy in the common case.
 enum class ClipResult { kUnchanged, kEmpty, kClipped };
 
-ClipResult clip(const TaggedPolygon& in, double q0x, double q0y, double ex, double ey,
+template <class Polygon>
+ClipResult clip(const Polygon& in, double q0x, double q0y, double ex, double ey,
                 TaggedPolygon& out) {
-  const int n = in.n;
+  const int n = in.size();
   double d[kCapacity];
   int outside = 0;
   for (int k = 0; k < n; ++k) {
-    d[k] = ex * (in.y[k] - q0y) - ey * (in.x[k] - q0x);  // signed distance * |e|, >= 0 inside
+    d[k] = ex * (in.py(k) - q0y) - ey * (in.px(k) - q0x);  // signed distance * |e|, >= 0 inside
     outside += d[k] < 0.0;
   }
   if (outside == 0) return ClipResult::kUnchanged;
@@ -65,14 +82,15 @@ ClipResult clip(const TaggedPolygon& in, double q0x, double q0y, double ex, doub
         // Entering: the edge s -> k crosses the line; the part from the crossing to k is
         // still on the same boundary as the edge s -> k.
         const double t = std::clamp(ds / (ds - dk), 0.0, 1.0);
-        out.push(in.x[s] + t * (in.x[k] - in.x[s]), in.y[s] + t * (in.y[k] - in.y[s]), in.on_a[s]);
+        out.push(in.px(s) + t * (in.px(k) - in.px(s)), in.py(s) + t * (in.py(k) - in.py(s)),
+                 in.tag(s));
       }
-      out.push(in.x[k], in.y[k], in.on_a[k]);
+      out.push(in.px(k), in.py(k), in.tag(k));
     } else if (ds >= 0.0) {
       // Leaving: from the crossing the boundary of the clipped polygon runs along b's edge
       // until the point where it re-enters.
       const double t = std::clamp(ds / (ds - dk), 0.0, 1.0);
-      out.push(in.x[s] + t * (in.x[k] - in.x[s]), in.y[s] + t * (in.y[k] - in.y[s]), 0);
+      out.push(in.px(s) + t * (in.px(k) - in.px(s)), in.py(s) + t * (in.py(k) - in.py(s)), 0);
     }
     s = k;
   }
@@ -87,59 +105,110 @@ Eigen::Vector2d ConvexOverlap::normal() const {
   return Eigen::Vector2d(contact_line.y() / len, -contact_line.x() / len);
 }
 
-ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb) {
-  return convex_overlap(a, na, b, nb, nullptr, nullptr);
+PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n) {
+  PolygonBounds r;
+  r.lo_x = r.hi_x = v[0].x();
+  r.lo_y = r.hi_y = v[0].y();
+  double sx = 0.0, sy = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double x = v[k].x(), y = v[k].y();
+    r.lo_x = std::min(r.lo_x, x), r.hi_x = std::max(r.hi_x, x);
+    r.lo_y = std::min(r.lo_y, y), r.hi_y = std::max(r.hi_y, y);
+    sx += x, sy += y;
+  }
+  r.cx = sx / n, r.cy = sy / n;
+  for (int k = 0; k < n; ++k) {
+    const double dx = v[k].x() - r.cx, dy = v[k].y() - r.cy;
+    r.r2 = std::max(r.r2, dx * dx + dy * dy);
+  }
+  return r;
 }
 
-ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
-                             Eigen::Vector2d* polygon, int* n_polygon) {
+namespace {
+
+void check_vertex_counts(int na, int nb) {
   if (na < 3 || nb < 3 || na > kMaxPolygonVertices || nb > kMaxPolygonVertices) {
     throw InputError("convex_overlap: polygons with " + std::to_string(na) + " and " +
                      std::to_string(nb) + " vertices; each must have 3.." +
                      std::to_string(kMaxPolygonVertices));
   }
+}
+
+ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
+                                  const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
+                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge);
+
+}  // namespace
+
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb) {
+  return convex_overlap(a, na, b, nb, nullptr, nullptr);
+}
+
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                             const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                             int* separating_edge) {
+  return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge);
+}
+
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
+                             Eigen::Vector2d* polygon, int* n_polygon) {
+  check_vertex_counts(na, nb);
+  return overlap_with_bounds(a, na, polygon_bounds(a, na), b, nb, polygon_bounds(b, nb), polygon,
+                             n_polygon, nullptr);
+}
+
+namespace {
+
+ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
+                                  const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
+                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge) {
   if (n_polygon) *n_polygon = 0;
+  const int hint = separating_edge ? *separating_edge : -1;
+  if (separating_edge) *separating_edge = -1;
   ConvexOverlap result;
 
-  // Bounding boxes (the cheap rejection of most broad-phase candidates: the Verlet skin
-  // makes many of them non-overlapping) and a's vertex average.
-  TaggedPolygon buf[2];
-  TaggedPolygon* cur = &buf[0];
-  TaggedPolygon* nxt = &buf[1];
-  double alx = a[0].x(), ahx = alx, aly = a[0].y(), ahy = aly, acx = 0.0, acy = 0.0;
-  for (int k = 0; k < na; ++k) {
-    const double x = a[k].x(), y = a[k].y();
-    alx = std::min(alx, x), ahx = std::max(ahx, x);
-    aly = std::min(aly, y), ahy = std::max(ahy, y);
-    acx += x, acy += y;
-    cur->x[k] = x, cur->y[k] = y, cur->on_a[k] = 1;
-  }
-  cur->n = na;
-  double blx = b[0].x(), bhx = blx, bly = b[0].y(), bhy = bly, bcx = 0.0, bcy = 0.0;
-  for (int k = 0; k < nb; ++k) {
-    const double x = b[k].x(), y = b[k].y();
-    blx = std::min(blx, x), bhx = std::max(bhx, x);
-    bly = std::min(bly, y), bhy = std::max(bhy, y);
-    bcx += x, bcy += y;
-  }
-  acx /= na, acy /= na, bcx /= nb, bcy /= nb;
+  // Bounding boxes: the cheap rejection of most broad-phase candidates (the Verlet skin
+  // makes many of them non-overlapping).
+  const double alx = ba.lo_x, ahx = ba.hi_x, aly = ba.lo_y, ahy = ba.hi_y;
+  const double blx = bb.lo_x, bhx = bb.hi_x, bly = bb.lo_y, bhy = bb.hi_y;
+  const double acx = ba.cx, acy = ba.cy;
   // Where a contact without area is reported: between the two vertex averages.
-  const Eigen::Vector2d no_contact_point(0.5 * (acx + bcx), 0.5 * (acy + bcy));
+  const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
   if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
     result.centroid = no_contact_point;
     return result;
   }
+  // The hint: if every vertex of a lies outside b's edge `hint` by more than any rounding of
+  // the clipping below could move a point (a margin of 2^9 ulps of the coordinates times
+  // the edge length), the full algorithm would end empty at that edge (or earlier), so the
+  // answer is known.
+  if (hint >= 0 && hint < nb) {
+    const Eigen::Vector2d& q0 = b[hint];
+    const Eigen::Vector2d& q1 = b[hint + 1 == nb ? 0 : hint + 1];
+    const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
+    const double magnitude = std::max({std::abs(alx), std::abs(ahx), std::abs(aly), std::abs(ahy)});
+    const double margin = 512.0 * DBL_EPSILON * magnitude * (std::abs(ex) + std::abs(ey));
+    double d_max = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < na; ++k)
+      d_max = std::max(d_max, ex * (a[k].y() - q0.y()) - ey * (a[k].x() - q0.x()));
+    if (d_max < -margin) {
+      *separating_edge = hint;
+      result.centroid = no_contact_point;
+      return result;
+    }
+  }
+  TaggedPolygon buf[2];
+  TaggedPolygon* cur = &buf[0];
+  TaggedPolygon* nxt = &buf[1];
+  // Until the first real cut the running polygon is a itself, read in place.
+  bool cur_is_a = true;
 
   // Clip a successively by the half-planes of b's edges, ping-ponging two stack buffers.
   // A circle around a (centre: vertex average, radius: largest vertex distance) decides
   // most edges of b with one distance: an edge line farther than the radius from the
   // centre on the inner side cannot cut a (nor anything clipped from a); on the outer side
   // it separates the polygons. Only the 1–3 edges of b that face a are clipped for real.
-  double ar2 = 0.0;
-  for (int k = 0; k < na; ++k) {
-    const double dx = a[k].x() - acx, dy = a[k].y() - acy;
-    ar2 = std::max(ar2, dx * dx + dy * dy);
-  }
+  const double ar2 = ba.r2;
   for (int k = 0; k < nb; ++k) {
     const Eigen::Vector2d& q0 = b[k];
     const Eigen::Vector2d& q1 = b[k + 1 == nb ? 0 : k + 1];
@@ -148,14 +217,27 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
     if (dc * dc >= ar2 * (ex * ex + ey * ey)) {
       if (dc > 0.0) continue;  // the whole circle is inside this edge's half-plane
       cur->n = 0;              // the whole circle is outside: separated
+      cur_is_a = false;
+      if (separating_edge) *separating_edge = k;
       break;
     }
-    const ClipResult r = clip(*cur, q0.x(), q0.y(), ex, ey, *nxt);
+    const ClipResult r = cur_is_a ? clip(PolygonA{a, na}, q0.x(), q0.y(), ex, ey, *nxt)
+                                  : clip(*cur, q0.x(), q0.y(), ex, ey, *nxt);
     if (r == ClipResult::kEmpty) {
+      // Edge k separates a itself only if nothing was cut off a before it.
+      if (separating_edge && cur_is_a) *separating_edge = k;
       cur->n = 0;
+      cur_is_a = false;
       break;
     }
-    if (r == ClipResult::kClipped) std::swap(cur, nxt);
+    if (r == ClipResult::kClipped) {
+      std::swap(cur, nxt);
+      cur_is_a = false;
+    }
+  }
+  if (cur_is_a) {  // a lies inside b: the overlap is a
+    for (int k = 0; k < na; ++k) cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->on_a[k] = 1;
+    cur->n = na;
   }
   const TaggedPolygon& p = *cur;
   if (p.n < 3) {
@@ -227,5 +309,7 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
   result.contact_line = Eigen::Vector2d(-d.y(), d.x());
   return result;
 }
+
+}  // namespace
 
 }  // namespace soilprobe::dem

@@ -81,11 +81,42 @@ struct ConvexOverlap {
   Eigen::Vector2d normal() const;
 };
 
+/// What the narrow phase needs of one placed polygon besides its vertices: its bounding
+/// box, its vertex average and the squared radius of the circle around that average
+/// through the farthest vertex. They depend on one polygon only, so the DEM computes them
+/// once per particle and step (when it places the vertices) instead of once per pair:
+/// with ~6 contacts per particle in a dense packing that removes about a third of the
+/// narrow phase's work.
+struct PolygonBounds {
+  double lo_x = 0.0, lo_y = 0.0, hi_x = 0.0, hi_y = 0.0;  ///< bounding box [m]
+  double cx = 0.0, cy = 0.0;                               ///< vertex average [m]
+  double r2 = 0.0;  ///< max squared distance of a vertex from (cx, cy) [m^2]
+};
+
+/// The bounds of a placed polygon (n >= 1 vertices).
+PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n);
+
 /// The overlap of two counter-clockwise convex polygons a (na vertices) and b (nb vertices)
 /// in world coordinates. Preconditions (checked, InputError): 3 <= na, nb <=
 /// kMaxPolygonVertices. Convexity and orientation are the caller's contract (shapes from
 /// make_polygon_shape placed by place_vertices satisfy it).
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb);
+
+/// As above with the bounds of a and b precomputed by polygon_bounds, for the DEM's hot loop.
+/// Preconditions as above, not checked here (the Simulation validated its shapes).
+///
+/// `separating_edge` (optional) carries temporal coherence between steps: in a dense
+/// packing most broad-phase candidates are neighbours-of-neighbours that stay apart for
+/// many steps, separated by the same edge of b. On entry *separating_edge is a hint, an
+/// edge of b (0..nb-1) that separated the pair at the last call, or -1; if a lies clearly
+/// outside that edge's line (every vertex farther than a rounding-safe margin) the call
+/// returns at once. On exit it is the edge of b that was found to separate the pair, or -1.
+/// The hint never changes the result: a hint is accepted only where the full algorithm
+/// would certainly end empty at that edge, so results are bit for bit the same with any
+/// hint (and a state restored without hints continues identically).
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                             const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                             int* separating_edge = nullptr);
 
 /// As above, and also writes the intersection polygon (counter-clockwise) to `polygon`
 /// (capacity kMaxOverlapVertices) and its vertex count to *n_polygon (0 when empty).

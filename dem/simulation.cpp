@@ -1,7 +1,6 @@
 #include "dem/simulation.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -116,6 +115,7 @@ void Simulation::init_derived() {
   }
   world_vertices_.resize(static_cast<std::size_t>(vertex_offset_[n]));
   positions_.resize(n);
+  bounds_.resize(n);
   particle_wall_reaction_.assign(n, {0, 0, 0, 0});
   net_force_.assign(n, Eigen::Vector3d::Zero());
 }
@@ -176,6 +176,7 @@ void Simulation::set_fixed(int k, bool fixed) {
     throw InputError(describe_bad_value("set_fixed", "k", "a particle index in [0, " +
                                         std::to_string(size()) + ")", std::to_string(k)));
   fixed_[static_cast<std::size_t>(k)] = fixed ? 1 : 0;
+  update_pair_constants();
   if (fixed) {
     for (int d = 0; d < 3; ++d)
       for (int o = 1; o < GearState::kOrder; ++o)
@@ -362,27 +363,27 @@ void Simulation::advance_to(double t_end) {
 }
 
 void Simulation::step() {
-  const std::size_t n = shapes_.size();
+  // One OpenMP parallel region per step: the team is started once and the phases are
+  // separated by the implicit barriers of the work-sharing loops. The serial parts (walls,
+  // broad phase, sums with a fixed order) run on one thread between them. Exceptions cannot
+  // leave a parallel region, so the workers only raise flags; the step throws after the
+  // region, naming the first culprit in a deterministic order.
   const int nthreads = threads_;
-  (void)nthreads;
-  // 1. Predictor.
-  const std::ptrdiff_t ndof = static_cast<std::ptrdiff_t>(particles_.size());
-  const std::ptrdiff_t chunk = 3 * 256;
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
-  for (std::ptrdiff_t b = 0; b < ndof; b += chunk)
-    particles_.predict(static_cast<std::size_t>(b),
-                       static_cast<std::size_t>(std::min(ndof, b + chunk)));
-  walls_.predict();
-  for (std::size_t k = 0; k < n; ++k)
-    positions_[k] = {particles_.position(3 * k), particles_.position(3 * k + 1)};
-
-  // 2. Broad phase.
-  if (broad_.needs_rebuild(positions_)) rebuild_contacts();
-
-  // 3.-6. Forces, corrector.
-  compute_forces_and_correct();
+  StepFlags flags;
+#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
+  step_phases(flags);
+  if (flags.too_deep.load()) report_deep_overlap();
+  if (flags.bad_motion.load()) report_instability(max_step_displacement * params_.ell / dt());
   ++step_;
   time_ += particles_.dt();
+}
+
+void Simulation::update_pair_constants() {
+  for (Slot& sl : slots_) {
+    const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
+    sl.pair = ContactLaw::pair_constants(radius_[i], fixed_[i] ? kInfiniteMass : mass_[i],
+                                         radius_[j], fixed_[j] ? kInfiniteMass : mass_[j]);
+  }
 }
 
 void Simulation::rebuild_contacts() {
@@ -416,6 +417,7 @@ void Simulation::rebuild_contacts() {
     }
   }
   slots_.swap(next);
+  update_pair_constants();
 
   // Adjacency (CSR): the slots of every particle in increasing slot order, so that each
   // particle sums its contact forces in one fixed order.
@@ -436,38 +438,59 @@ void Simulation::rebuild_contacts() {
   }
 }
 
-void Simulation::compute_forces_and_correct() {
+// Runs inside the parallel region of step() on every thread of the team (or on the one
+// thread of a serial run): every `omp for` splits its loop statically, every `omp single`
+// is done by one thread while the others wait at its closing barrier.
+void Simulation::step_phases(StepFlags& flags) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(shapes_.size());
-  const int nthreads = threads_;
   const double dt = particles_.dt();
   const double inv_dt = 1.0 / dt;
+
+  // 1. Predictor (a streaming loop over all degrees of freedom, in chunks of particles).
+  const std::ptrdiff_t ndof = static_cast<std::ptrdiff_t>(particles_.size());
+  const std::ptrdiff_t chunk = 3 * 256;
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t b = 0; b < ndof; b += chunk)
+    particles_.predict(static_cast<std::size_t>(b),
+                       static_cast<std::size_t>(std::min(ndof, b + chunk)));
+
+  // 2. Walls, predicted centroids, the broad phase if a particle left its skin, and the
+  // centre of mass of the central gravity field (serial: fixed summation order).
+#pragma omp single
+  {
+    walls_.predict();
+    for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk);
+      positions_[k] = {particles_.position(3 * k), particles_.position(3 * k + 1)};
+    }
+    if (broad_.needs_rebuild(positions_)) rebuild_contacts();
+    x_cm_ = Eigen::Vector2d::Zero();
+    if (gravity_ > 0) {
+      double m_tot = 0;
+      for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+        const std::size_t k = static_cast<std::size_t>(kk);
+        x_cm_ += mass_[k] * positions_[k];
+        m_tot += mass_[k];
+      }
+      x_cm_ /= m_tot;
+    }
+  }
   const auto& r0 = particles_.r(0);
   const auto& r1 = particles_.r(1);
 
-  // Centre of mass for the central gravity field (serial: fixed summation order).
-  Eigen::Vector2d x_cm = Eigen::Vector2d::Zero();
-  if (gravity_ > 0) {
-    double m_tot = 0;
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      x_cm += mass_[static_cast<std::size_t>(k)] * positions_[static_cast<std::size_t>(k)];
-      m_tot += mass_[static_cast<std::size_t>(k)];
-    }
-    x_cm /= m_tot;
-  }
-
-  // 3. Vertices at the predicted poses.
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const std::size_t u = static_cast<std::size_t>(k);
-    place_vertices(shapes_[u], positions_[u], r0[3 * u + 2],
-                   &world_vertices_[static_cast<std::size_t>(vertex_offset_[u])]);
+  // 3. Vertices at the predicted poses, and what the narrow phase needs of each polygon.
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    Eigen::Vector2d* v = &world_vertices_[static_cast<std::size_t>(vertex_offset_[k])];
+    place_vertices(shapes_[k], positions_[k], r0[3 * k + 2], v);
+    bounds_[k] = polygon_bounds(v, shapes_[k].size());
   }
 
   // 4. Every candidate pair into its own slot.
   const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(slots_.size());
-  std::atomic<bool> any_too_deep{false};
   const double max_frac = params_.max_overlap_fraction;
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t s = 0; s < ns; ++s) {
     Slot& sl = slots_[static_cast<std::size_t>(s)];
     const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
@@ -478,9 +501,11 @@ void Simulation::compute_forces_and_correct() {
       sl.xi = 0.0;
       continue;
     }
-    const ConvexOverlap ov = convex_overlap(
-        &world_vertices_[static_cast<std::size_t>(vertex_offset_[i])], shapes_[i].size(),
-        &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])], shapes_[j].size());
+    const ConvexOverlap ov =
+        convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
+                       shapes_[i].size(), bounds_[i],
+                       &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
+                       shapes_[j].size(), bounds_[j], &sl.separating_edge);
     if (!(ov.area > 0.0)) {
       sl.xi = 0.0;
       continue;
@@ -490,11 +515,11 @@ void Simulation::compute_forces_and_correct() {
                    r1[3 * i + 2] * inv_dt, fixed_[i] ? kInfiniteMass : mass_[i], radius_[i]};
     ContactBody bj{positions_[j], {r1[3 * j] * inv_dt, r1[3 * j + 1] * inv_dt},
                    r1[3 * j + 2] * inv_dt, fixed_[j] ? kInfiniteMass : mass_[j], radius_[j]};
-    const ContactForce f = law_.evaluate(g, bi, bj, dt, &sl.xi);
+    const ContactForce f = law_.evaluate(g, bi, bj, sl.pair, dt, &sl.xi);
     sl.active = true;
     sl.area = ov.area;
     sl.point = ov.centroid;
-    sl.normal = ov.normal();
+    sl.normal = f.normal;
     sl.force_on_j = f.force_on_j;
     sl.torque_i = f.torque_on_i;
     sl.torque_j = f.torque_on_j;
@@ -502,20 +527,11 @@ void Simulation::compute_forces_and_correct() {
     sl.ft = f.tangential_elastic;
     sl.sliding = f.sliding;
     sl.too_deep = ov.area > max_frac * std::min(shapes_[i].area, shapes_[j].area);
-    if (sl.too_deep) any_too_deep.store(true, std::memory_order_relaxed);
+    if (sl.too_deep) flags.too_deep.store(true, std::memory_order_relaxed);
   }
-  if (any_too_deep.load()) {
-    for (const Slot& sl : slots_)
-      if (sl.active && sl.too_deep)
-        throw ComputationError(
-            "unstable time step: the overlap of polygons " + std::to_string(sl.i) + " and " +
-            std::to_string(sl.j) + " is " +
-            num(sl.area / std::min(shapes_[static_cast<std::size_t>(sl.i)].area,
-                                   shapes_[static_cast<std::size_t>(sl.j)].area)) +
-            " of the smaller polygon's area (limit max_overlap_fraction = " + num(max_frac) +
-            ") at t = " + num(time_) + " s, step " + std::to_string(step_) +
-            "; reduce dt_ratio or the loading rate");
-  }
+  // (implicit barrier: every thread sees the same flag; a too-deep overlap ends the step
+  // before anything is corrected.)
+  if (flags.too_deep.load()) return;
 
   // 5. Per particle: gather contact forces in slot order, walls, gravity; correct.
   const double k_n = params_.k_n;
@@ -528,8 +544,8 @@ void Simulation::compute_forces_and_correct() {
   }
   // A particle moving more than max_step_displacement ell per step: an energy blow-up.
   const double vmax = max_step_displacement * params_.ell / dt;
-  std::atomic<bool> any_bad{false};
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
+  const Eigen::Vector2d x_cm = x_cm_;
+#pragma omp for schedule(static)
   for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
@@ -586,16 +602,21 @@ void Simulation::compute_forces_and_correct() {
     particles_.correct(3 * k + 2, torque / inertia_[k]);
     const double vx = particles_.velocity(3 * k), vy = particles_.velocity(3 * k + 1);
     if (!(f.allFinite() && std::isfinite(torque)) || !(vx * vx + vy * vy <= vmax * vmax))
-      any_bad.store(true, std::memory_order_relaxed);
+      flags.bad_motion.store(true, std::memory_order_relaxed);
   }
-  if (any_bad.load()) report_instability(vmax);
 
   // 6. Walls: reactions summed in particle order, then the stress or displacement program.
+#pragma omp single
+  advance_walls(wall_pos);
+}
+
+void Simulation::advance_walls(const std::array<double, 4>& wall_pos) {
+  const std::size_t n = shapes_.size();
+  const double dt = particles_.dt();
   wall_reaction_total_ = {0, 0, 0, 0};
-  for (std::ptrdiff_t kk = 0; kk < n; ++kk)
-    for (std::size_t w = 0; w < 4; ++w)
-      wall_reaction_total_[w] += particle_wall_reaction_[static_cast<std::size_t>(kk)][w];
-  if (!walls_on) return;
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t w = 0; w < 4; ++w) wall_reaction_total_[w] += particle_wall_reaction_[k][w];
+  if (!walls_enabled_) return;
   const double t_new = time_ + dt;
   const double width_now = wall_pos[kRightWall] - wall_pos[kLeftWall];
   const double height_now = wall_pos[kTopWall] - wall_pos[kBottomWall];
@@ -620,6 +641,21 @@ void Simulation::compute_forces_and_correct() {
     walls_.correct(static_cast<std::size_t>(lo), f_lo / wall_mass_[static_cast<std::size_t>(lo)]);
     walls_.correct(static_cast<std::size_t>(hi), f_hi / wall_mass_[static_cast<std::size_t>(hi)]);
   }
+}
+
+void Simulation::report_deep_overlap() const {
+  const double max_frac = params_.max_overlap_fraction;
+  for (const Slot& sl : slots_)
+    if (sl.active && sl.too_deep)
+      throw ComputationError(
+          "unstable time step: the overlap of polygons " + std::to_string(sl.i) + " and " +
+          std::to_string(sl.j) + " is " +
+          num(sl.area / std::min(shapes_[static_cast<std::size_t>(sl.i)].area,
+                                 shapes_[static_cast<std::size_t>(sl.j)].area)) +
+          " of the smaller polygon's area (limit max_overlap_fraction = " + num(max_frac) +
+          ") at t = " + num(time_) + " s, step " + std::to_string(step_) +
+          "; reduce dt_ratio or the loading rate");
+  throw ComputationError("unstable time step: an overlap beyond max_overlap_fraction");
 }
 
 void Simulation::report_instability(double vmax) const {

@@ -28,11 +28,13 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
 #include "dem/broad_phase.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/convex_overlap.hpp"
 #include "dem/gear_integrator.hpp"
 #include "dem/parameters.hpp"
 #include "dem/polygon.hpp"
@@ -198,6 +200,8 @@ class Simulation {
   struct Slot {
     int i = 0, j = 0;
     double xi = 0.0;           // elastic tangential displacement (the contact's history)
+    PairConstants pair;        // 1/L_c and the effective mass, set when the slot is made
+    int separating_edge = -1;  // narrow-phase hint: the edge of j that last separated i
     bool active = false;       // overlapping in the last evaluation
     bool sliding = false;
     bool too_deep = false;     // overlap beyond max_overlap_fraction
@@ -209,9 +213,18 @@ class Simulation {
     Eigen::Vector2d force_on_j = Eigen::Vector2d::Zero();
   };
 
+  // What the threads of one step report (the step throws after its parallel region).
+  struct StepFlags {
+    std::atomic<bool> too_deep{false};    // an overlap beyond max_overlap_fraction
+    std::atomic<bool> bad_motion{false};  // a non-finite force or a too fast particle
+  };
+
   void init_derived();
   void rebuild_contacts();
-  void compute_forces_and_correct();
+  void update_pair_constants();  // of every slot, from the masses, radii and fixed flags
+  void step_phases(StepFlags& flags);  // the body of the parallel region of step()
+  void advance_walls(const std::array<double, 4>& wall_pos);
+  [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void report_instability(double vmax) const;
 
   DemParameters params_;
@@ -234,6 +247,8 @@ class Simulation {
 
   BroadPhase broad_;
   std::vector<Eigen::Vector2d> positions_;  // predicted centroids (broad phase input)
+  std::vector<PolygonBounds> bounds_;       // of the placed polygons (narrow phase input)
+  Eigen::Vector2d x_cm_ = Eigen::Vector2d::Zero();  // centre of mass at the predicted state
   std::vector<Slot> slots_;                 // one per candidate pair, sorted (i, j)
   std::vector<int> adjacency_offset_;       // CSR: slots of particle k ...
   std::vector<int> adjacency_;              // ... as slot index * 2 + (k is j ? 1 : 0)

@@ -291,3 +291,55 @@ TEST(ConvexOverlap, DegenerateConfigurationsFuzz) {
     }
   }
 }
+
+// The DEM's hot-loop entry point (precomputed bounds, separating-edge hint) must give the
+// same bits as the plain call for every hint, including hints that do not separate, and
+// touching configurations where only rounding decides.
+TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) {
+  Random rng(20261213);
+  int separated_by_hint = 0, misses = 0;
+  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
+    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
+           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
+  };
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int na = 3 + static_cast<int>(rng.below(8)), nb = 3 + static_cast<int>(rng.below(8));
+    const V ca(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const auto a = random_convex_polygon(rng, na, ca, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+    // Every third pair: b is a's neighbour across one of a's edges at a tiny gap or overlap.
+    std::vector<V> b;
+    if (trial % 3 == 0) {
+      const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
+      const V e = a[(k + 1) % na] - a[k];
+      const V out = V(e.y(), -e.x()).normalized();
+      b = {a[(k + 1) % na], a[k], a[k] + out * rng.uniform(0.2, 0.6)};
+      for (auto& v : b) v += out * rng.uniform(-1e-14, 1e-14);
+    } else {
+      const V cb = ca + V(rng.uniform(-1.8, 1.8), rng.uniform(-1.8, 1.8));
+      b = random_convex_polygon(rng, nb, cb, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+    }
+    const int mb = static_cast<int>(b.size());
+    const ConvexOverlap plain = overlap(a, b);
+    const PolygonBounds ba = polygon_bounds(a.data(), na), bb = polygon_bounds(b.data(), mb);
+    int found = -1;
+    ASSERT_TRUE(same(plain, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &found))) << trial;
+    if (plain.area == 0.0) ++misses;
+    if (plain.area > 0.0) {
+      EXPECT_EQ(found, -1) << trial;
+    }
+    for (int hint = -1; hint < mb; ++hint) {
+      int h = hint;
+      ASSERT_TRUE(same(plain, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &h)))
+          << "trial " << trial << " hint " << hint;
+      if (h >= 0 && h == hint) ++separated_by_hint;
+      if (h >= 0) {  // a reported separating edge does separate: a lies outside its line
+        const V q0 = b[static_cast<std::size_t>(h)], q1 = b[static_cast<std::size_t>((h + 1) % mb)];
+        for (const V& v : a) {
+          EXPECT_LE((q1 - q0).x() * (v - q0).y() - (q1 - q0).y() * (v - q0).x(), 0.0);
+        }
+      }
+    }
+  }
+  EXPECT_GT(misses, 300);
+  EXPECT_GT(separated_by_hint, 300);  // the fast path is exercised
+}
