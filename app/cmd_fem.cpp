@@ -44,8 +44,8 @@ class FemCommand final : public soilprobe::cli::Command {
     o.add("newton-max-iterations", newton_max_, "Newton iterations before a cut-back", 1, 200);
     o.add("max-cutbacks", max_cutbacks_, "successive halvings of one increment", 0, 60);
     o.flag("no-line-search", no_line_search_, "take full Newton steps");
-    o.flag("extrapolate-predictor", extrapolate_predictor_,
-           "predict an increment from the last one instead of a tangent solve");
+    o.add("predictor", predictor_,
+          "extrapolated (the last increment, scaled; default) | tangent (a tangent solve)");
     o.add("linear-solver", linear_solver_, "Amesos_Klu | Amesos_Mumps (direct) | gmres-amg (iterative, direct fallback)");
     o.add("imperfection", imperfection_, "none | weak-zone | random-field");
     o.add("imperfection-parameter", imperfection_parameter_,
@@ -92,7 +92,7 @@ class FemCommand final : public soilprobe::cli::Command {
     opt.newton_max_iterations = newton_max_;
     opt.max_cutbacks = max_cutbacks_;
     opt.line_search = !no_line_search_;
-    opt.extrapolate_predictor = extrapolate_predictor_;
+    opt.predictor = fem::parse_predictor(predictor_, "--predictor");
     opt.linear_solver = linear_solver_;
     opt.imperfection.kind = fem::parse_imperfection_kind(imperfection_, "--imperfection");
     opt.imperfection.parameter = imperfection_parameter_;
@@ -147,7 +147,7 @@ class FemCommand final : public soilprobe::cli::Command {
   int newton_max_ = 15;
   int max_cutbacks_ = 12;
   bool no_line_search_ = false;
-  bool extrapolate_predictor_ = false;
+  std::string predictor_ = "extrapolated";
   std::string linear_solver_ = "Amesos_Klu";
   std::string imperfection_ = "none";
   std::string imperfection_parameter_;

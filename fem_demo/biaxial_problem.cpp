@@ -78,6 +78,12 @@ constexpr dealii::types::boundary_id kLeft = 0, kRight = 1, kBottom = 2, kTop = 
 
 }  // namespace
 
+BiaxialOptions::Predictor parse_predictor(const std::string& text, const std::string& key) {
+  if (text == "tangent") return BiaxialOptions::Predictor::tangent;
+  if (text == "extrapolated") return BiaxialOptions::Predictor::extrapolated;
+  throw InputError(describe_bad_value("fem", key, "tangent | extrapolated", "'" + text + "'"));
+}
+
 int mpi_rank() { return static_cast<int>(dealii::Utilities::MPI::this_mpi_process(world())); }
 int mpi_size() { return static_cast<int>(dealii::Utilities::MPI::n_mpi_processes(world())); }
 
@@ -89,6 +95,12 @@ class BiaxialProblem::Impl {
   BiaxialResult result;
 
   BiaxialProblem::FieldRange range(bool stress) const;
+
+  // Benchmark hooks (BiaxialProblem::prepare_benchmark and friends).
+  void prepare_benchmark(double axial_strain);
+  double benchmark_assembly();
+  double benchmark_newton_iteration();
+  unsigned n_quadrature_points() const;
   std::array<double, 2> displacement_at(const dealii::Point<2>& x) const;
 
  private:
@@ -104,6 +116,7 @@ class BiaxialProblem::Impl {
   };
 
   void check_options() const;
+  void initialize();
   void make_grid();
   void setup_system();
   void setup_materials_and_history();
@@ -112,7 +125,7 @@ class BiaxialProblem::Impl {
                     const dealii::AffineConstraints<double>& constraints);
   void solve_linear(dealii::TrilinosWrappers::MPI::Vector& du,
                     const dealii::AffineConstraints<double>& constraints);
-  bool try_increment(double d_axial_strain, IncrementLog& log);
+  bool try_increment(double d_axial_strain, bool extrapolate, IncrementLog& log);
   void commit();
   BiaxialState measure(int newton_iterations);
   void write_fields(int index);
@@ -185,8 +198,9 @@ void BiaxialProblem::Impl::check_options() const {
 // ---------------------------------------------------------------------------------------
 // The algorithm.
 // ---------------------------------------------------------------------------------------
-void BiaxialProblem::Impl::run() {
-  const auto t0 = Clock::now();
+// Mesh, dofs, quadrature-point history, and the step-0 state: sigma = -p I everywhere
+// balances the lateral traction with u = 0; the first assembly checks that equilibrium.
+void BiaxialProblem::Impl::initialize() {
   make_grid();
   setup_system();
   setup_materials_and_history();
@@ -200,8 +214,7 @@ void BiaxialProblem::Impl::run() {
                  opt_.nx, opt_.ny, opt_.degree, result.n_cells, result.n_dofs,
                  result.mpi_ranks, material_.name(), opt_.lateral_pressure, opt_.axial_strain);
 
-  // Step 0: sigma = -p I everywhere balances the lateral traction with u = 0. The first
-  // assembly checks that equilibrium and records the initial state.
+  // Step 0: records the initial state.
   {
     make_constraints(0.0);
     const Assembly a = assemble(solution_, constraints_homogeneous_);
@@ -212,6 +225,11 @@ void BiaxialProblem::Impl::run() {
     commit();
     result.states.push_back(measure(0));
   }
+}
+
+void BiaxialProblem::Impl::run() {
+  const auto t0 = Clock::now();
+  initialize();
   if (opt_.vtu_directory.empty() == false) write_fields(0);
 
   const double nominal = opt_.axial_strain / opt_.steps;
@@ -224,7 +242,11 @@ void BiaxialProblem::Impl::run() {
     for (;;) {
       IncrementLog log{converged_increments + 1, axial_strain_ + step, step, false, {}, 0, {}};
       const auto ti = Clock::now();
-      const bool ok = try_increment(step, log);
+      // A retry after a cut-back uses the tangent predictor: the extrapolation of the
+      // last increment is what just failed (e.g. at the onset of plastic flow).
+      const bool extrapolate =
+          opt_.predictor == BiaxialOptions::Predictor::extrapolated && cutbacks == 0;
+      const bool ok = try_increment(step, extrapolate, log);
       log.seconds = seconds_since(ti);
       log.converged = ok;
       result.increments.push_back(log);
@@ -574,11 +596,13 @@ void BiaxialProblem::Impl::solve_linear(dealii::TrilinosWrappers::MPI::Vector& d
 }
 
 // ---------------------------------------------------------------------------------------
-// One load increment: tangent predictor with the prescribed top displacement, then Newton
-// corrections with homogeneous constraints and a backtracking line search. Returns false
-// (with the reason in log.cutback_reason) when the increment must be redone smaller.
+// One load increment: a predictor that satisfies the prescribed top displacement (the last
+// increment scaled, or a tangent solve), then Newton corrections with homogeneous
+// constraints and a backtracking line search. Returns false (with the reason in
+// log.cutback_reason) when the increment must be redone smaller.
 // ---------------------------------------------------------------------------------------
-bool BiaxialProblem::Impl::try_increment(double d_axial_strain, IncrementLog& log) {
+bool BiaxialProblem::Impl::try_increment(double d_axial_strain, bool extrapolate,
+                                         IncrementLog& log) {
   using dealii::TrilinosWrappers::MPI::Vector;
   const double top_increment = -d_axial_strain * opt_.height;  // compression: u_y < 0
   make_constraints(top_increment);
@@ -586,7 +610,7 @@ bool BiaxialProblem::Impl::try_increment(double d_axial_strain, IncrementLog& lo
 
   Vector du;
   solution_ = committed_;
-  if (opt_.extrapolate_predictor && last_step_ > 0) {
+  if (extrapolate && last_step_ > 0) {
     // Predictor: the last converged increment scaled to this one.
     solution_.add(d_axial_strain / last_step_, last_increment_);
   } else {
@@ -853,6 +877,44 @@ std::array<double, 2> BiaxialProblem::Impl::displacement_at(const dealii::Point<
 }
 
 // ---------------------------------------------------------------------------------------
+// Benchmark hooks: the state is the initial one plus one tangent-predictor step to
+// `axial_strain` (not iterated to equilibrium), so that the material updates of every
+// assembly start from the committed initial state and go as far into plastic flow as a
+// real increment of that size; each call repeats the same work.
+// ---------------------------------------------------------------------------------------
+void BiaxialProblem::Impl::prepare_benchmark(double axial_strain) {
+  initialize();
+  make_constraints(-axial_strain * opt_.height);
+  const Assembly start = assemble(solution_, constraints_increment_);
+  if (!start.ok) throw ComputationError("fem benchmark: material update failed: " + start.message);
+  dealii::TrilinosWrappers::MPI::Vector du;
+  solve_linear(du, constraints_increment_);
+  solution_ += du;
+}
+
+double BiaxialProblem::Impl::benchmark_assembly() {
+  const Assembly a = assemble(solution_, constraints_homogeneous_);
+  if (!a.ok) throw ComputationError("fem benchmark: material update failed: " + a.message);
+  return a.residual_norm;
+}
+
+double BiaxialProblem::Impl::benchmark_newton_iteration() {
+  const double r = benchmark_assembly();
+  dealii::TrilinosWrappers::MPI::Vector du;
+  solve_linear(du, constraints_homogeneous_);
+  return r + 0 * du.l2_norm();
+}
+
+unsigned BiaxialProblem::Impl::n_quadrature_points() const {
+  return triangulation_.n_global_active_cells() * quadrature_.size();
+}
+
+// ---------------------------------------------------------------------------------------
+void BiaxialProblem::prepare_benchmark(double axial_strain) { impl_->prepare_benchmark(axial_strain); }
+double BiaxialProblem::benchmark_assembly() { return impl_->benchmark_assembly(); }
+double BiaxialProblem::benchmark_newton_iteration() { return impl_->benchmark_newton_iteration(); }
+unsigned BiaxialProblem::n_quadrature_points() const { return impl_->n_quadrature_points(); }
+
 BiaxialProblem::FieldRange BiaxialProblem::stress_range() const { return impl_->range(true); }
 BiaxialProblem::FieldRange BiaxialProblem::strain_range() const { return impl_->range(false); }
 std::array<double, 2> BiaxialProblem::displacement_at(double x, double y) const {

@@ -53,10 +53,15 @@ struct BiaxialOptions {
   double newton_rtol = 1e-10;  ///< |R| <= rtol * force scale (see docs/fem-demo.md)
   int newton_max_iterations = 15;
   bool line_search = true;
-  /// Predictor of an increment: false = a tangent solve with the prescribed top increment;
-  /// true = the previous converged increment, scaled (it satisfies the proportional
-  /// boundary conditions exactly and saves one linear solve per increment).
-  bool extrapolate_predictor = false;
+  /// Predictor of an increment. `extrapolated` (default): the previous converged
+  /// increment, scaled to this one. It satisfies the proportional boundary conditions
+  /// exactly, costs no linear solve, and on a smooth loading path it is already close to
+  /// the converged state (about one Newton correction per increment). `tangent`: a solve
+  /// K(u_n) du = f_ext - f_int(u_n) with the prescribed top increment (the classic
+  /// predictor; always used for the first increment and after a cut-back, where no
+  /// increment of the same history is known). Both give the same converged curve.
+  enum class Predictor { tangent, extrapolated };
+  Predictor predictor = Predictor::extrapolated;
   int max_cutbacks = 12;  ///< successive halvings of one increment before giving up
 
   /// "Amesos_Klu" (always there) or another Amesos direct solver Trilinos was built with
@@ -77,7 +82,7 @@ struct BiaxialOptions {
 
 /// One Newton iteration of one increment, for the convergence log.
 struct NewtonIteration {
-  int iteration;         ///< 0 = the load-increment (tangent predictor) solve
+  int iteration;         ///< 0 = the predictor (extrapolation or tangent solve)
   double residual_norm;  ///< |R| on the free dofs after this iteration [N/m]
   double relative;       ///< residual_norm / force scale
   double line_search_alpha;
@@ -154,10 +159,24 @@ class BiaxialProblem {
   /// The displacement (u_x, u_y) [m] at a point of the sample; throws InputError outside.
   std::array<double, 2> displacement_at(double x, double y) const;
 
+  // Benchmark hooks (bench/bench_fem.cpp), instead of run(). prepare_benchmark() sets up
+  // the mesh and the initial state and takes one tangent-predictor step to `axial_strain`;
+  // then benchmark_assembly() is one assembly pass at that iterate (material update at
+  // every quadrature point, element matrices, global matrix and residual; returns |R|),
+  // and benchmark_newton_iteration() one assembly plus the linear solve of a Newton
+  // correction (not applied, so every call does the same work).
+  void prepare_benchmark(double axial_strain);
+  double benchmark_assembly();
+  double benchmark_newton_iteration();
+  unsigned n_quadrature_points() const;
+
  private:
   class Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// "tangent" | "extrapolated" -> Predictor; InputError naming `key` otherwise.
+BiaxialOptions::Predictor parse_predictor(const std::string& text, const std::string& key);
 
 /// MPI: initialized on first use (a single process is an MPI singleton). Rank and size of
 /// MPI_COMM_WORLD.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/error.hpp"
 #include "constitutive/material_registry.hpp"
 #include "fem_demo/biaxial_problem.hpp"
 #include "test_materials.hpp"
@@ -89,8 +90,13 @@ TEST(Newton, ConvergesQuadraticallyWithJ2PlasticityInAWeakZoneSample) {
 TEST(Newton, ConvergesQuadraticallyWithJ2PlasticityInAHomogeneousSample) {
   // Without an imperfection every point is in the same state: after the elastic-plastic
   // transition no point changes state between iterations, and the order is 2.
+  // The tangent predictor: in a homogeneous sample with linear hardening the default
+  // (extrapolated) predictor is already the solution after the first plastic increments,
+  // and leaves no Newton iterations whose rate could be measured.
   const J2Plasticity law(100e6, 0.3, 150e3, 5e6);
-  BiaxialProblem fe(law, plastic_options());
+  BiaxialOptions o = plastic_options();
+  o.predictor = BiaxialOptions::Predictor::tangent;
+  BiaxialProblem fe(law, o);
   fe.run();
   const auto orders = observed_orders(fe.result());
   ASSERT_GE(orders.size(), 5u);
@@ -173,9 +179,10 @@ TEST(Newton, ExtrapolatedPredictorGivesTheSameCurveWithFewerSolves) {
   o.material_from_props = [](const std::vector<double>& p) {
     return std::make_unique<J2Plasticity>(p[0], p[1], p[2], p[3]);
   };
+  o.predictor = BiaxialOptions::Predictor::tangent;
   BiaxialProblem tangent(law, o);
   tangent.run();
-  o.extrapolate_predictor = true;
+  o.predictor = BiaxialOptions::Predictor::extrapolated;
   BiaxialProblem extrapolated(law, o);
   extrapolated.run();
   const auto& a = tangent.result();
@@ -187,6 +194,24 @@ TEST(Newton, ExtrapolatedPredictorGivesTheSameCurveWithFewerSolves) {
     EXPECT_NEAR(a.states[i].e, b.states[i].e, 1e-8 * std::abs(a.states[i].e) + 1e-14) << i;
   }
   EXPECT_LT(b.solves, a.solves);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Newton, PredictorNamesAreParsedAndABadOneIsAnInputError) {
+  using soilprobe::fem::parse_predictor;
+  EXPECT_EQ(parse_predictor("tangent", "--predictor"), BiaxialOptions::Predictor::tangent);
+  EXPECT_EQ(parse_predictor("extrapolated", "--predictor"), BiaxialOptions::Predictor::extrapolated);
+  EXPECT_EQ(BiaxialOptions{}.predictor, BiaxialOptions::Predictor::extrapolated);
+  try {
+    parse_predictor("previous", "--predictor");
+    FAIL() << "no exception";
+  } catch (const soilprobe::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--predictor"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tangent | extrapolated"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
