@@ -33,6 +33,19 @@ std::string num(double v) {
 }
 std::string kpa_label(double pa) { return num(pa / 1e3) + "kPa"; }
 
+/// The folder name of a law: its name, or umat_<CMNAME> for umat:LIB.so:CMNAME[:NSTATV]
+/// (whose name holds a path).
+std::string law_folder(const std::string& law) {
+  if (law.rfind("umat:", 0) != 0) return law;
+  std::vector<std::string> parts;
+  std::size_t b = 0;
+  for (std::size_t e; (e = law.find(':', b)) != std::string::npos; b = e + 1) parts.push_back(law.substr(b, e - b));
+  parts.push_back(law.substr(b));
+  std::size_t c = parts.size() - 1;
+  if (c > 2 && !parts[c].empty() && parts[c].find_first_not_of("0123456789") == std::string::npos) --c;
+  return "umat_" + parts[c];
+}
+
 class RunCommand final : public soilprobe::cli::Command {
  public:
   std::string name() const override { return "run"; }
@@ -42,7 +55,8 @@ class RunCommand final : public soilprobe::cli::Command {
   void add_options(soilprobe::cli::CommandOptions& o) override {
     o.flag("quick", quick_, "a CI-sized run (small sample, few directions, coarse mesh)");
     o.add("n", n_, "number of polygons of the sample", 4, 1000000);
-    o.add("seed", seed_, "random seed of the sample");
+    o.add("seed", seed_, "random seed of the (first) sample");
+    o.add("samples", samples_, "number of samples (seeds seed, seed+1, ...), each with every DEM test", 1, 1000);
     o.add("lateral", lateral_, "lateral pressures of the biaxial tests [Pa]");
     o.add("axial-strain", axial_strain_, "final axial strain of the biaxial tests", 1e-6, 0.5);
     o.add("probe-p", probe_p_, "pressures p of the probe states [Pa]");
@@ -52,6 +66,7 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo");
     o.add("workers", workers_, "runs at the same time (processes)", 1, 256);
     o.flag("no-fem", no_fem_, "skip the FE stage");
+    o.add("heartbeat", heartbeat_, "seconds between progress lines while jobs run", 0.1, 86400.0);
   }
 
   int run(const soilprobe::cli::CommandContext& ctx) override {
@@ -59,6 +74,7 @@ class RunCommand final : public soilprobe::cli::Command {
     validate();
     const fs::path exe = fs::read_symlink("/proc/self/exe");
     soilprobe::pipeline::Pipeline pipe(ctx.out, exe);
+    pipe.set_heartbeat(heartbeat_);
     config_args_.clear();
     std::vector<fs::path> inputs;
     if (ctx.config_file) {
@@ -71,6 +87,17 @@ class RunCommand final : public soilprobe::cli::Command {
       if (available.count(cmd)) return true;
       spdlog::warn("run: subcommand '{}' is not built in this version: its stage is skipped", cmd);
       return false;
+    };
+    auto append = [](std::vector<std::string>& a, std::initializer_list<const char*> more) {
+      for (const char* x : more) a.emplace_back(x);
+    };
+    // Cores per job: the jobs of a stage share the machine's `workers` processes, so a stage
+    // with fewer jobs than workers gives each job the spare cores (OpenMP threads of the DEM
+    // force loop, parallel probe runs) and a full stage gives each job one core.
+    auto cores_per_job = [&](std::size_t jobs) {
+      if (quick_) return std::string("1");  // 25 polygons: threads cost more than they give
+      return std::to_string(std::max<std::size_t>(1, static_cast<std::size_t>(workers_) /
+                                                         std::max<std::size_t>(1, jobs)));
     };
     auto job = [&](std::string label, std::vector<std::string> args, fs::path out, double cost) {
       args.insert(args.begin() + 1, config_args_.begin(), config_args_.end());
@@ -92,62 +119,120 @@ class RunCommand final : public soilprobe::cli::Command {
       return d;
     };
 
-    // 1. The sample.
+    // 1. The samples: one by default; --samples K prepares K packings with the seeds
+    // seed, seed+1, ... and runs every DEM experiment on each (folders s<seed>/...), so the
+    // calibration pools the responses of K statistically equivalent samples.
+    std::vector<unsigned long> seeds;
+    for (int k = 0; k < samples_; ++k) seeds.push_back(seed_ + static_cast<unsigned long>(k));
+    auto in_sample = [&](unsigned long seed, const std::string& path) {
+      return samples_ == 1 ? path : "s" + std::to_string(seed) + "/" + path;
+    };
     if (have("sample")) {
-      std::vector<std::string> a{"sample", "--n", std::to_string(n_), "--seed", std::to_string(seed_)};
-      if (quick_) a.push_back("--quick");
-      add({"sample", {job("sample n=" + std::to_string(n_), a, "sample", 4.0)}, {}});
-    }
-    const std::string state = "sample";
-
-    // 2. DEM experiments from cloned states of the sample.
-    if (has_stage("sample") && have("biaxial")) {
-      Stage s{"dem-biaxial", {}, {"sample"}};
-      for (double p : lateral_)
-        s.jobs.push_back(job("DEM biaxial lateral=" + kpa_label(p),
-                             {"biaxial", "--state", state, "--lateral", num(p), "--axial-strain",
-                              num(axial_strain_)},
-                             "dem/biaxial/" + kpa_label(p), 4.0));
-      add(std::move(s));
-    }
-    if (has_stage("sample") && have("probe")) {
-      Stage s{"dem-probe", {}, {"sample"}};
-      for (std::size_t k = 0; k < probe_p_.size(); ++k) {
-        const double p = probe_p_[k], q = probe_q_ratio_[k] * p;
-        s.jobs.push_back(job("DEM envelope p=" + kpa_label(p) + " q/p=" + num(probe_q_ratio_[k]),
-                             {"probe", "--state", state, "--p", num(p), "--q", num(q),
-                              "--directions", std::to_string(directions_), "--amplitude",
-                              num(amplitude_)},
-                             probe_folder(k), 3.0));
+      Stage s{"sample", {}, {}};
+      for (unsigned long seed : seeds) {
+        std::vector<std::string> a{"sample", "--n", std::to_string(n_), "--seed", std::to_string(seed),
+                                   "--threads", cores_per_job(seeds.size())};
+        if (quick_) a.push_back("--quick");
+        s.jobs.push_back(job("sample n=" + std::to_string(n_) + " seed=" + std::to_string(seed), a,
+                             in_sample(seed, "sample"), quick_ ? 30.0 : 1200.0));
       }
       add(std::move(s));
     }
-    if (has_stage("sample") && have("stairs"))
-      add({"dem-stairs", {job("DEM stair paths", {"stairs", "--state", state}, "dem/stairs", 3.0)},
-           {"sample"}});
-    if (has_stage("sample") && have("yield"))
-      add({"dem-yield", {job("DEM yield probing", {"yield", "--state", state}, "dem/yield", 2.0)},
-           {"sample"}});
 
-    // 3. Calibration of every law to the DEM responses.
-    if (has_stage("dem-probe") && have("calibrate")) {
+    // 2. DEM experiments from cloned states of the samples. Each job reads its sample's
+    // folder (relative to the run folder, where every job starts). They are independent of
+    // each other, so they form ONE stage "dem" whose jobs share the workers (a biaxial test
+    // and a probe campaign run side by side), the longest kinds first.
+    // --quick: loose relaxation criteria (a 25-polygon packing rattles and never relaxes
+    // to the strict defaults), short relaxations and fast ramps, for every DEM experiment.
+    auto dem_quick_relaxation = [&]() -> std::vector<std::string> {
+      if (!quick_) return {};
+      return {"--relax-max", "400", "--relax-kinetic", "0.5", "--relax-unbalanced", "0.05",
+              "--relax-wall", "0.05", "--approach-alpha4", "200", "--alpha4", "100"};
+    };
+    Stage dem{"dem", {}, {"sample"}};
+    const std::size_t dem_jobs = seeds.size() * (probe_p_.size() + lateral_.size()) + 2;
+    bool dem_biaxial = false, dem_probe = false, dem_stairs = false, dem_yield = false;
+    if (has_stage("sample") && have("probe")) {
+      Stage& s = dem;
+      dem_probe = true;
+      for (unsigned long seed : seeds)
+        for (std::size_t k = 0; k < probe_p_.size(); ++k) {
+          const double p = probe_p_[k], q = probe_q_ratio_[k] * p;
+          std::vector<std::string> a{"probe", "--state", in_sample(seed, "sample"), "--p", num(p), "--q",
+                                     num(q), "--directions", std::to_string(directions_), "--amplitude",
+                                     num(amplitude_), "--workers",
+                                     cores_per_job(dem_jobs)};
+          // --quick: the probe amplitude is 0.1 p (apply_quick) because a probe's walls must
+          // settle to 2 % of its increment, which the loose quick packing cannot do at 1e-4.
+          for (auto& x : dem_quick_relaxation()) a.push_back(x);
+          s.jobs.push_back(job("DEM envelope " + in_sample(seed, "") + "p=" + kpa_label(p) +
+                                   " q/p=" + num(probe_q_ratio_[k]),
+                               a, in_sample(seed, probe_folder(k)), quick_ ? 20.0 : 12.0 * directions_));
+        }
+    }
+    if (has_stage("sample") && have("biaxial")) {
+      Stage& s = dem;
+      dem_biaxial = true;
+      for (unsigned long seed : seeds)
+        for (double p : lateral_) {
+          std::vector<std::string> a{"biaxial", "--state", in_sample(seed, "sample"), "--lateral", num(p),
+                                     "--axial-strain", num(axial_strain_), "--threads",
+                                     cores_per_job(dem_jobs)};
+          // --quick: a 10x faster axial rate and a faster approach; not quasi-static, but
+          // the same machinery and files (the CI size).
+          if (quick_) append(a, {"--strain-rate", "1e-4", "--increments", "50"});
+          for (auto& x : dem_quick_relaxation()) a.push_back(x);
+          s.jobs.push_back(job("DEM biaxial " + in_sample(seed, "") + "lateral=" + kpa_label(p), a,
+                               in_sample(seed, "dem/biaxial/" + kpa_label(p)), quick_ ? 20.0 : 150.0));
+        }
+    }
+    // Stairs and yield (on the first sample) use the option names of `soilprobe drive`'s
+    // stairs/yield programs.
+    if (has_stage("sample") && have("stairs")) {
+      std::vector<std::string> a{"stairs", "--state", in_sample(seeds.front(), "sample")};
+      if (quick_) append(a, {"--steps", "0.4,0.2,0.1"});
+      for (auto& x : dem_quick_relaxation()) a.push_back(x);
+      append(a, {"--workers"});
+      a.push_back(cores_per_job(dem_jobs));
+      dem.jobs.push_back(job("DEM stair paths", a, in_sample(seeds.front(), "dem/stairs"), quick_ ? 20.0 : 300.0));
+      dem_stairs = true;
+    }
+    if (has_stage("sample") && have("yield")) {
+      std::vector<std::string> a{"yield", "--state", in_sample(seeds.front(), "sample")};
+      if (quick_) append(a, {"--directions", "4", "--increments", "4"});
+      for (auto& x : dem_quick_relaxation()) a.push_back(x);
+      append(a, {"--workers"});
+      a.push_back(cores_per_job(dem_jobs));
+      dem.jobs.push_back(job("DEM yield probing", a, in_sample(seeds.front(), "dem/yield"), quick_ ? 20.0 : 300.0));
+      dem_yield = true;
+    }
+    add(std::move(dem));
+
+    // 3. Calibration of every law to the DEM responses of every sample.
+    if (dem_probe && have("calibrate")) {
       auto join = [](const std::vector<std::string>& v) {
         std::string s;
         for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
         return s;
       };
       std::vector<std::string> envelopes, biaxials;
-      for (std::size_t k = 0; k < probe_p_.size(); ++k)
-        envelopes.push_back(probe_folder(k) + "/envelope.csv");
+      for (unsigned long seed : seeds)
+        for (std::size_t k = 0; k < probe_p_.size(); ++k)
+          envelopes.push_back(in_sample(seed, probe_folder(k) + "/envelope.csv"));
       std::vector<std::string> a{"calibrate", "--envelope", join(envelopes), "--laws", join(laws_)};
-      if (has_stage("dem-biaxial")) {
-        for (double p : lateral_) biaxials.push_back("dem/biaxial/" + kpa_label(p) + "/biaxial.csv");
+      // --quick: a short global search of the law fits.
+      if (quick_) append(a, {"--global-evaluations", "30"});
+      if (dem_biaxial) {
+        for (unsigned long seed : seeds)
+          for (double p : lateral_)
+            biaxials.push_back(in_sample(seed, "dem/biaxial/" + kpa_label(p) + "/biaxial.csv"));
         a.insert(a.end(), {"--biaxial", join(biaxials)});
       }
-      if (has_stage("dem-stairs")) a.insert(a.end(), {"--stairs", "dem/stairs/stairs.csv"});
-      if (has_stage("dem-yield")) a.insert(a.end(), {"--yield", "dem/yield/yield.csv"});
-      add({"calibrate", {job("calibration", a, "calibration", 2.0)},
-           deps({"dem-probe", "dem-biaxial", "dem-stairs", "dem-yield"})});
+      if (dem_stairs) a.insert(a.end(), {"--stairs", in_sample(seeds.front(), "dem/stairs/stairs.csv")});
+      if (dem_yield) a.insert(a.end(), {"--yield", in_sample(seeds.front(), "dem/yield/yield.csv")});
+      add({"calibrate", {job("calibration", a, "calibration", quick_ ? 20.0 : 60.0)},
+           deps({"dem"})});
     }
     const bool calibrated = has_stage("calibrate");
     auto props_args = [&](const std::string& law) -> std::vector<std::string> {
@@ -167,7 +252,7 @@ class RunCommand final : public soilprobe::cli::Command {
                                                   num(axial_strain_)})
             a.push_back(x);
           s.jobs.push_back(job("driver " + law + " lateral=" + kpa_label(p), a,
-                               "driver/" + law + "/" + kpa_label(p), 0.2));
+                               "driver/" + law_folder(law) + "/" + kpa_label(p), 2.0));
         }
       add(std::move(s));
     }
@@ -184,7 +269,7 @@ class RunCommand final : public soilprobe::cli::Command {
           for (auto& x : std::vector<std::string>{"--nx", "4", "--ny", "8", "--steps", "40", "--no-vtu"})
             a.push_back(x);
         s.jobs.push_back(job("FE " + law + " lateral=" + kpa_label(p), a,
-                             "fem/" + law + "/" + kpa_label(p), quick_ ? 0.5 : 3.0));
+                             "fem/" + law_folder(law) + "/" + kpa_label(p), quick_ ? 5.0 : 60.0));
       }
       add(std::move(s));
     }
@@ -192,7 +277,7 @@ class RunCommand final : public soilprobe::cli::Command {
     // 5. The report reads everything above.
     if (have("report")) {
       std::vector<std::string> all(done_stages.begin(), done_stages.end());
-      add({"report", {job("report", {"report", "--run", "."}, "report", 0.3)}, all});
+      add({"report", {job("report", {"report", "--run", "."}, "report", 10.0)}, all});
     }
 
     spdlog::info("run: {} stages into {} ({} worker(s))", pipe.stages().size(), ctx.out.string(),
@@ -212,14 +297,21 @@ class RunCommand final : public soilprobe::cli::Command {
 
  private:
   void apply_quick() {
-    n_ = std::min(n_, 100);
+    n_ = std::min(n_, 25);  // what `sample --quick` makes
     if (lateral_.size() > 1) lateral_.resize(1);
     if (probe_p_.size() > 1) {
       probe_p_.resize(1);
       probe_q_ratio_.resize(1);
     }
     directions_ = std::min(directions_, 8);
+    samples_ = 1;
+    amplitude_ = std::max(amplitude_, 0.1);  // see the probe stage
     axial_strain_ = std::min(axial_strain_, 0.02);
+    // The default laws without ep2z: its fit through the point driver takes many minutes on
+    // the quick run's noisy DEM data (failing updates substep up to 1e5 times). Laws given
+    // explicitly are kept.
+    const std::vector<std::string> defaults{"drucker-prager", "ep2z", "wu-bauer", "von-wolffersdorff"};
+    if (laws_ == defaults) laws_ = {"drucker-prager", "wu-bauer", "von-wolffersdorff"};
   }
   void validate() const {
     auto positive = [](const std::vector<double>& v, const char* name) {
@@ -247,6 +339,7 @@ class RunCommand final : public soilprobe::cli::Command {
   bool quick_ = false;
   int n_ = 400;
   unsigned long seed_ = 1;
+  int samples_ = 1;
   std::vector<double> lateral_{80e3, 160e3, 320e3};
   double axial_strain_ = 0.1;
   std::vector<double> probe_p_{160e3};
@@ -256,6 +349,7 @@ class RunCommand final : public soilprobe::cli::Command {
   std::vector<std::string> laws_{"drucker-prager", "ep2z", "wu-bauer", "von-wolffersdorff"};
   int workers_ = 2;
   bool no_fem_ = false;
+  double heartbeat_ = 30.0;
   std::vector<std::string> config_args_;
 };
 

@@ -10,7 +10,9 @@
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <fstream>
 #include <stdexcept>
+#include <thread>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
@@ -54,6 +56,25 @@ pid_t spawn_job(const fs::path& exe, const std::vector<std::string>& args, const
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw ComputationError("cannot start '" + exe.string() + "': " + std::strerror(rc));
   return pid;
+}
+
+// " | <last non-empty line of the job's log>" (progress displays rewrite their line with
+// '\r': the text after the last one), or "" when the log is empty.
+std::string last_log_line(const fs::path& log) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return "";
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  while (!tail.empty() && (tail.back() == '\n' || tail.back() == '\r' || tail.back() == ' '))
+    tail.pop_back();
+  const std::size_t cut = tail.find_last_of("\r\n");
+  std::string line = cut == std::string::npos ? tail : tail.substr(cut + 1);
+  if (line.size() > 160) line = line.substr(0, 157) + "...";
+  return line.empty() ? "" : " | " + line;
 }
 
 }  // namespace
@@ -135,11 +156,15 @@ std::vector<StageReport> Pipeline::run(int workers) {
   auto since_start = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
-  // Time-left estimate from the measured cost rate of jobs that actually ran.
+  // Time-left estimate: the costs are guesses in seconds; once jobs have run, the measured
+  // seconds per unit of cost rescale them (a slower machine scales every guess alike). A
+  // running job counts as done in proportion to its time so far (at most its whole cost),
+  // and the work left is shared by the workers.
   double ran_cost = 0.0, ran_seconds = 0.0;
-  auto eta = [&] {
-    if (ran_cost <= 0.0) return std::string("--:--");
-    return Progress::format_duration((total_cost - done_cost) * ran_seconds / ran_cost);
+  auto rate = [&] { return ran_cost > 0.0 ? ran_seconds / ran_cost : 1.0; };
+  auto eta = [&](double running_credit) {
+    const double left = std::max(0.0, total_cost - done_cost - running_credit) * rate();
+    return Progress::format_duration(left / workers);
   };
 
   std::vector<StageReport> reports;
@@ -167,6 +192,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
       std::chrono::steady_clock::time_point start;
     };
     std::map<pid_t, Running> running;
+    auto last_beat = std::chrono::steady_clock::now();
     std::string failure;
     std::size_t next = 0;
     while ((next < todo.size() && failure.empty()) || !running.empty()) {
@@ -180,8 +206,34 @@ std::vector<StageReport> Pipeline::run(int workers) {
         running[pid] = {&job, job_key(stage, job), std::chrono::steady_clock::now()};
         spdlog::info("  start  {}", job.label);
       }
+      // Wait for a job to end, printing every heartbeat_s a progress line: the running jobs,
+      // their time so far, the last line of each job's own log (its progress display), and
+      // the overall estimate. Long single jobs (a 20-minute sample) stay visible this way.
       int status = 0;
-      const pid_t pid = ::waitpid(-1, &status, 0);
+      pid_t pid = 0;
+      while ((pid = ::waitpid(-1, &status, WNOHANG)) == 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        if (std::chrono::steady_clock::now() - last_beat < std::chrono::duration<double>(heartbeat_s_))
+          continue;
+        last_beat = std::chrono::steady_clock::now();
+        double credit = 0.0;
+        for (const auto& [p, r] : running) {
+          (void)p;
+          const double secs =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+          credit += std::min(r.job->cost, secs / rate());
+        }
+        for (const auto& [p, r] : running) {
+          (void)p;
+          const double secs =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+          spdlog::info("  ...    {} running {} | overall {:.0f}%, elapsed {}, left {}{}", r.job->label,
+                       Progress::format_duration(secs),
+                       total_cost > 0 ? std::min(100.0, 100.0 * (done_cost + credit) / total_cost) : 100.0,
+                       Progress::format_duration(since_start()), eta(credit),
+                       last_log_line(root_ / r.job->out / kJobLog));
+        }
+      }
       if (pid < 0) break;
       auto it = running.find(pid);
       if (it == running.end()) continue;
@@ -204,7 +256,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
         ran_seconds += secs;
         spdlog::info("  done   {} ({:.1f} s) | overall {:.0f}%, elapsed {}, left {}", r.job->label,
                      secs, total_cost > 0 ? 100.0 * done_cost / total_cost : 100.0,
-                     Progress::format_duration(since_start()), eta());
+                     Progress::format_duration(since_start()), eta(0.0));
       } else if (failure.empty()) {
         failure = "stage '" + stage.name + "', job '" + r.job->label + "' failed with exit code " +
                   std::to_string(code) + " (log: " + (out / kJobLog).string() + ")";

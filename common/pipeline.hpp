@@ -27,7 +27,7 @@ struct Job {
   std::string label;              ///< e.g. "biaxial lateral=160kPa"
   std::vector<std::string> args;  ///< subcommand and options, without --out
   std::filesystem::path out;      ///< relative to the run folder
-  double cost = 1.0;              ///< expected relative cost, for the time-left estimate
+  double cost = 1.0;              ///< expected seconds (a guess) for the time-left estimate
   /// Files outside the run folder whose content the job reads (e.g. the configuration):
   /// their checksums are part of the job's key.
   std::vector<std::filesystem::path> input_files;
@@ -64,11 +64,15 @@ class Pipeline {
   /// naming the stage, the job, its exit code and its log file when a job fails.
   std::vector<StageReport> run(int workers);
 
+  /// Seconds between the progress lines printed while jobs run (default 30).
+  void set_heartbeat(double seconds) { heartbeat_s_ = seconds; }
+
  private:
   std::string stage_inputs_digest(const Stage& stage) const;
   std::filesystem::path root_;
   std::filesystem::path executable_;
   std::vector<Stage> stages_;
+  double heartbeat_s_ = 30.0;
 };
 
 /// SHA-256 over the names and contents of every regular file below `dir` (sorted by

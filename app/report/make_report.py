@@ -328,11 +328,11 @@ def section_biaxial(run):
                 by_lateral.setdefault(_lateral_label(label), []).append((name, style, width, t))
                 src.add(path)
     if not by_lateral:
-        return out + missing("biaxial.csv files (stages dem-biaxial, drive, fem)")
+        return out + missing("biaxial.csv files (stages dem, drive, fem)")
     have = {k for v in by_lateral.values() for k, *_ in v}
     notes = []
     if not any(k.startswith("DEM") for k in have):
-        notes.append("no DEM biaxial test (stage dem-biaxial)")
+        notes.append("no DEM biaxial test (stage dem, subcommand biaxial)")
     if not any(k.startswith("driver") for k in have):
         notes.append("no point-driver biaxial test (stage drive)")
     if not any(k.startswith("FE") for k in have):
@@ -383,7 +383,7 @@ def section_envelopes(run):
     fits, ppath, cpath = local_fits(run)
     raw = _series(run, "dem/probe/*/envelope.csv")
     if not fits and not raw:
-        return out + missing("envelope.csv files (stage dem-probe)")
+        return out + missing("envelope.csv files (stage dem, subcommand probe)")
     panels = []  # (title, data table, fit entry or None)
     if fits:
         src.add(ppath)
@@ -530,7 +530,7 @@ def section_second_order_work(run):
     _, params = params_file(run)
     raw = _series(run, "dem/probe/*/envelope.csv")
     if not fits and not raw:
-        return out + missing("envelope.csv files (stage dem-probe)") + paper_note("d2W")
+        return out + missing("envelope.csv files (stage dem, subcommand probe)") + paper_note("d2W")
     panels = []
     if fits:
         src.add(ppath)
@@ -606,7 +606,7 @@ def section_superposition(run):
     out = "<h2 id='superposition'>Superposition: stair-like paths</h2>"
     series = _series(run, "dem/stairs/stairs.csv")
     if not series:
-        return out + missing("dem/stairs/stairs.csv (stage dem-stairs)") + paper_note("superposition")
+        return out + missing("dem/stairs/stairs.csv (stage dem, subcommand stairs)") + paper_note("superposition")
     path, t = next(iter(series.values()))
     src.add(path)
     ppath, params = params_file(run)
@@ -659,7 +659,7 @@ def section_yield(run):
     out = "<h2 id='yield'>Yield probing: load-unload-reload</h2>"
     series = _series(run, "dem/yield/yield.csv")
     if not series:
-        return out + missing("dem/yield/yield.csv (stage dem-yield)") + paper_note("yield")
+        return out + missing("dem/yield/yield.csv (stage dem, subcommand yield)") + paper_note("yield")
     path, t = next(iter(series.values()))
     src.add(path)
     ppath, params = params_file(run)

@@ -213,7 +213,7 @@ TEST(ReportInputs, AnEmptyRunFolderGivesAReportThatNamesWhatIsMissing) {
   const std::string html = slurp(dir / "report" / "index.html");
   EXPECT_NE(html.find("data-section-errors='0'"), std::string::npos);
   for (const char* what : {"sample/sample.json (stage sample)", "biaxial.csv files", "envelope.csv files",
-                           "dem/stairs/stairs.csv (stage dem-stairs)", "dem/yield/yield.csv (stage dem-yield)",
+                           "dem/stairs/stairs.csv (stage dem, subcommand stairs)", "dem/yield/yield.csv (stage dem, subcommand yield)",
                            "calibration/params.json (stage calibrate)"})
     EXPECT_NE(html.find(std::string("Not in this run: ") + what), std::string::npos) << what;
   EXPECT_EQ(count(html, "<img "), 0u);
