@@ -307,11 +307,12 @@ class RunCommand final : public soilprobe::cli::Command {
     samples_ = 1;
     amplitude_ = std::max(amplitude_, 0.1);  // see the probe stage
     axial_strain_ = std::min(axial_strain_, 0.02);
-    // The default laws without ep2z: its fit through the point driver takes many minutes on
-    // the quick run's noisy DEM data (failing updates substep up to 1e5 times). Laws given
-    // explicitly are kept.
+    // Of the default laws, Drucker-Prager and Wu-Bauer: on the quick run's noisy 25-polygon
+    // data the ep2z fit through the point driver takes many minutes (failing updates substep
+    // up to 1e5 times) and the von Wolffersdorff fit fails (Ceres: residual evaluation
+    // failed). Laws given explicitly are kept.
     const std::vector<std::string> defaults{"drucker-prager", "ep2z", "wu-bauer", "von-wolffersdorff"};
-    if (laws_ == defaults) laws_ = {"drucker-prager", "wu-bauer", "von-wolffersdorff"};
+    if (laws_ == defaults) laws_ = {"drucker-prager", "wu-bauer"};
   }
   void validate() const {
     auto positive = [](const std::vector<double>& v, const char* name) {
