@@ -1,11 +1,19 @@
-# DEM experiment tests (label dem): RVE homogenization, campaigns, probes.
-soilprobe_add_test(test_dem_experiments LABEL dem
-  SOURCES test_rve.cpp test_campaign.cpp
+# DEM experiment tests (label dem): RVE homogenization, campaigns, yield probing, MPI
+# campaigns. The dynamic tests share a cached 8 x 8 isotropic packing
+# (packing_fixture.hpp) and relaxation criteria looser than the experiments' default.
+soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 900
+  SOURCES test_rve.cpp test_campaign.cpp test_yield.cpp test_mpi_campaign.cpp
   LIBS soilprobe_dem)
-# The stress-probe tests relax sheared packings to a strict equilibrium: over ten minutes
-# each on 2 cores in this version. They carry the label dem-slow (selected by -L dem,
-# excluded from the default suite by scripts/test.sh through -LE slow) until the engine and
-# the relaxation are fast enough for CI (issue 3 and 4 notes).
+# The MPI test runs the soilprobe executable under mpirun (skipped without one).
+add_dependencies(test_dem_experiments soilprobe)
+find_package(MPI COMPONENTS C QUIET)
+if(SOILPROBE_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(test_dem_experiments PRIVATE SOILPROBE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+# The stress-probe tests relax sheared packings to a strict equilibrium (over ten minutes
+# each on 2 cores), the stair test takes 3 min of CPU: label dem-slow (selected by -L dem,
+# excluded from the default suite by scripts/test.sh through -LE slow) until the engine
+# relaxes faster (docs/dem-experiments.md, Tests).
 soilprobe_add_test(test_dem_experiments_slow LABEL dem-slow TIMEOUT 3600
-  SOURCES test_probe.cpp
-  LIBS soilprobe_dem)
+  SOURCES test_probe.cpp test_stairs.cpp
+  LIBS soilprobe_dem soilprobe_calibration)

@@ -11,12 +11,17 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "dem/relaxation.hpp"
 #include "dem/polygon.hpp"
 #include "dem/random.hpp"
 #include "dem/simulation.hpp"
+#include "dem/state_file.hpp"
+#include "dem/stress_path_loading.hpp"
 #include "dem/voronoi.hpp"
 
 namespace soilprobe::dem::test {
@@ -80,6 +85,66 @@ inline Simulation dense_packing(const PackingOptions& o) {
     sim.advance_to(sim.time() + 2 * ts);
   }
   relax(sim, RelaxationCriterion{});
+  return sim;
+}
+
+/// A fixture state shared by the test processes: ctest runs every TEST of a binary as its
+/// own process (gtest_discover_tests), so a static fixture would be rebuilt per test. The
+/// first process builds it and saves it (atomically) under the temp folder, keyed by `name`
+/// and the test binary's modification time (a rebuilt binary, e.g. after an engine change,
+/// never reads an old state); the others load it. Every process uses the state AS LOADED,
+/// so the results do not depend on which process built it.
+inline Simulation cached_fixture(const std::string& name, const std::function<Simulation()>& make) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const auto stamp = fs::last_write_time(exe, ec).time_since_epoch().count();
+  const fs::path file =
+      fs::temp_directory_path() / ("soilprobe_fixture_" + name + "_" + std::to_string(stamp) + ".state");
+  if (fs::exists(file, ec)) {
+    try {
+      return Simulation(load_state(file));
+    } catch (const std::exception&) {
+      // unreadable (another process's leftover): rebuilt below
+    }
+  }
+  save_state(make(), file);
+  return Simulation(load_state(file));
+}
+
+/// The relaxation criterion of the fast experiment tests: tighter than the default
+/// (engine) one by two to three orders, looser than experiment_equilibrium() (1e-7, 1e-8,
+/// 1e-8), which takes minutes per relaxation on a sheared packing. It is enough for the
+/// tests' assertions on an 8 x 8 packing (measured in docs/dem-experiments.md).
+inline RelaxationCriterion test_equilibrium() {
+  RelaxationCriterion c = experiment_equilibrium();
+  c.kinetic_ratio = 1e-6;
+  c.unbalanced_ratio = 1e-5;
+  c.wall_stress_tolerance = 1e-5;
+  return c;
+}
+
+/// The packings of the fast tests: 8 x 8 polygons, isotropic at 160 kPa (cached).
+inline const Simulation& small_isotropic_packing() {
+  static const Simulation sim = cached_fixture("iso8", [] {
+    PackingOptions o;
+    o.n = 8;
+    return dense_packing(o);
+  });
+  return sim;
+}
+
+/// The small packing brought to (p, q) = (160, 48) kPa (isotropic to 112 kPa, then at
+/// constant lateral stress) and relaxed by test_equilibrium() (cached).
+inline const Simulation& small_sheared_packing() {
+  static const Simulation sim = cached_fixture("sheared8", [] {
+    Simulation s = small_isotropic_packing();
+    LoadingSettings ls;
+    ls.alpha4 = 400;
+    ls.relaxation = test_equilibrium();
+    bring_to_stress(s, {160e3, 0.3 * 160e3}, ls);
+    return s;
+  });
   return sim;
 }
 
