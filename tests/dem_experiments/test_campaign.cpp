@@ -118,3 +118,37 @@ TEST(Campaign, AFailingRunIsReportedAndFinishedRunsStay) {
   CampaignRun bad{"bad key/", [] { return nlohmann::json(); }};
   EXPECT_THROW(Campaign(dir, "A").run({bad}, {}), soilprobe::InputError);
 }
+
+TEST(Campaign, GatheredResultsAreStoredSoARerunReusesThem) {
+  // What app/campaign_mpi.hpp does under MPI, without MPI: rank 0 of 2 computes runs 0, 2,
+  // 4; the gather hands it the other rank's 1, 3, 5, which rank 0's folder then holds.
+  const fs::path dir = fresh_dir("gather");
+  std::atomic<int> calls{0};
+  const auto runs = counted_runs(6, calls);
+  const Campaign campaign(dir, "fingerprint-G");
+  CampaignOptions o;
+  o.rank = 0;
+  o.ranks = 2;
+  o.gather = [](const std::vector<std::string>& keys, std::vector<std::optional<nlohmann::json>>& results) {
+    ASSERT_EQ(keys.size(), 6u);
+    for (std::size_t k = 1; k < 6; k += 2) {
+      EXPECT_FALSE(results[k].has_value());
+      results[k] = nlohmann::json{{"k", static_cast<int>(k)}, {"value", 0.5 * k * k - 3.0}};
+    }
+  };
+  CampaignReport rep;
+  const auto all = campaign.run(runs, o, &rep);
+  EXPECT_EQ(calls.load(), 3);
+  EXPECT_EQ(rep.computed, 3);
+  EXPECT_EQ(rep.gathered, 3);
+  EXPECT_EQ(rep.pending, 0);
+  for (int k = 0; k < 6; ++k) {
+    ASSERT_TRUE(all[static_cast<std::size_t>(k)].has_value());
+    EXPECT_EQ(all[static_cast<std::size_t>(k)]->at("k"), k);
+  }
+  CampaignReport again;
+  campaign.run(runs, CampaignOptions{}, &again);
+  EXPECT_EQ(again.reused, 6);
+  EXPECT_EQ(again.computed, 0);
+  EXPECT_EQ(calls.load(), 3);
+}
