@@ -31,6 +31,10 @@ class SampleCommand final : public cli::Command {
     o.add("cyclic-amplitude", amplitude_, "q_c / p_c of the densification cycles", 0.0, 0.99);
     o.add("cycles", cycles_, "largest number of densification cycles", 0, 100000);
     o.add("cycle-period", cycle_period_, "period of one cycle t0 / t_s", 10.0, 1e7);
+    o.add("consolidation-friction", consolidation_friction_,
+          "friction coefficient during the consolidation under gravity (-1: the model's mu); "
+          "a lower value gives a denser start for the cycles",
+          -1.0, 10.0);
     o.add("threads", threads_, "OpenMP threads of the force loop", 1, 256);
     o.flag("quick", quick_, "a small fast configuration for tests (n = 25, 2 cycles)");
   }
@@ -56,6 +60,7 @@ class SampleCommand final : public cli::Command {
     opt.max_cycles = quick_ ? std::min(cycles_, 2) : cycles_;
     opt.cycle_period_ratio = cycle_period_;
     opt.threads = threads_;
+    opt.consolidation_friction = consolidation_friction_;
     if (quick_) {
       opt.relaxation.max_time_ratio = 800;
       opt.final_relaxation_ratio = 20;
@@ -120,6 +125,7 @@ class SampleCommand final : public cli::Command {
   double amplitude_ = 0.3;
   int cycles_ = 20;
   double cycle_period_ = 200.0;
+  double consolidation_friction_ = -1.0;
   int threads_ = 1;
   bool quick_ = false;
 };

@@ -113,6 +113,10 @@ void Simulation::init_derived() {
     bound_[k] = s.bounding_radius;
     vertex_offset_[k + 1] = vertex_offset_[k] + s.size();
   }
+  kappa_ = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+    kappa_ = std::max(kappa_, mass_[k] * bound_[k] * bound_[k] / inertia_[k]);
+  check_damping_stability("Simulation");
   world_vertices_.resize(static_cast<std::size_t>(vertex_offset_[n]));
   positions_.resize(n);
   bounds_.resize(n);
@@ -186,6 +190,31 @@ void Simulation::set_fixed(int k, bool fixed) {
 
 void Simulation::disable_walls() { walls_enabled_ = false; }
 
+double Simulation::largest_stable_dt_ratio() const {
+  // The fastest relaxation rate in units of 1/t_s: contacts (1 + kappa)/alpha for the
+  // normal and tangential dampers; a wall's vertex damper acts on a polygon's own mass, up
+  // to two vertices at once: 2 (1 + kappa)/alpha3.
+  const double rate = (1.0 + kappa_) * std::max({1.0 / params_.alpha1, 1.0 / params_.alpha2,
+                                                 2.0 / params_.alpha3});
+  return max_stable_damping_step / rate;
+}
+
+void Simulation::check_damping_stability(const std::string& where) const {
+  const double limit = largest_stable_dt_ratio();
+  if (params_.dt_ratio <= limit) return;
+  std::ostringstream got;
+  got << "dt_ratio = " << params_.dt_ratio << " with alpha1 = " << params_.alpha1
+      << ", alpha2 = " << params_.alpha2 << ", alpha3 = " << params_.alpha3
+      << " and kappa = max m r_b^2/I = " << num(kappa_)
+      << " of these polygons: a corner contact would relax its velocity at up to (1 + kappa)/alpha "
+         "per t_s, beyond the stable Gear step gamma dt <= "
+      << max_stable_damping_step << "; use dt_ratio <= " << num(limit)
+      << " or larger alphas";
+  throw InputError(describe_bad_value(where, "dt_ratio",
+                                      "dt/t_s <= 0.169 / ((1 + kappa) max(1/alpha1, 1/alpha2, 2/alpha3))",
+                                      got.str()));
+}
+
 void Simulation::set_threads(int n) {
   if (n < 1) throw InputError(describe_bad_value("simulation", "threads", ">= 1", std::to_string(n)));
   threads_ = n;
@@ -207,7 +236,14 @@ void Simulation::set_control_parameters(double alpha1, double alpha2, double alp
   p.alpha3 = alpha3;
   p.dt_ratio = dt_ratio;
   p.validate("set_control_parameters");
+  const DemParameters previous = params_;
   params_ = p;
+  try {
+    check_damping_stability("set_control_parameters");
+  } catch (...) {
+    params_ = previous;
+    throw;
+  }
   law_ = ContactLaw(params_);
   particles_.rescale(params_.dt());
   walls_.rescale(params_.dt());

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
+#include "common/error.hpp"
 #include "dem/simulation.hpp"
 #include "dem_test_support.hpp"
 
@@ -50,13 +52,15 @@ double oblique_collision(double dt_ratio);
 }  // namespace
 
 TEST(PairDynamics, AngularMomentumErrorShrinksWithTheTimeStep) {
-  const double e1 = oblique_collision(0.01), e2 = oblique_collision(0.005);
-  std::printf("[ measured ] pair collision |dL|/L: %.3g at dt/t_s = 0.01, %.3g at 0.005\n", e1, e2);
+  // The paper's alpha1 = 0.1 with these shapes allows dt/t_s <= 0.0049 (see
+  // Simulation::largest_stable_dt_ratio).
+  const double e1 = oblique_collision(0.004), e2 = oblique_collision(0.002);
+  std::printf("[ measured ] pair collision |dL|/L: %.3g at dt/t_s = 0.004, %.3g at 0.002\n", e1, e2);
   EXPECT_LT(e2, 0.5 * e1);
 }
 
 TEST(PairDynamics, ObliqueCollisionConservesMomentaAndObeysNewtonsThirdLaw) {
-  EXPECT_LT(oblique_collision(0.01), 1e-6);
+  EXPECT_LT(oblique_collision(0.004), 1e-6);
 }
 
 namespace {
@@ -74,7 +78,8 @@ double oblique_collision(double dt_ratio) {
   const Momenta before = momenta(sim);
   int contact_steps = 0;
   double max_force = 0;
-  for (int s = 0; s < 4000; ++s) {
+  const int n_steps = static_cast<int>(std::lround(40.0 / dt_ratio));  // 40 t_s
+  for (int s = 0; s < n_steps; ++s) {
     sim.step();
     if (sim.contact_count() > 0) {
       ++contact_steps;
@@ -147,4 +152,55 @@ TEST(PairDynamics, UndampedCollisionEnergyErrorIsSmallAndShrinksWithDt) {
   EXPECT_LT(errs[1], errs[0]);
   EXPECT_LT(errs[2], errs[1]);
   EXPECT_LT(errs[2], 1e-3);
+}
+
+// The damping of a contact at a corner: the contact point of two squares meeting corner
+// first moves with the rotation too, so v_n relaxes at up to (1 + kappa) gamma_n, kappa =
+// m r_b^2 / I = 3 for a square. The Simulation refuses a time step beyond the Gear limit
+// for that rate, and below it a grazing, tilted, face-on impact at the paper's damping
+// (alpha1 = 0.1, alpha2 = 0.5) dissipates: the pair leaves slower than it came (at
+// dt/t_s = 0.01, 2.4 times beyond the limit, it left at 5.6 times the impact speed).
+TEST(PairDynamics, CornerContactDampingIsStableAtTheLargestAllowedStep) {
+  DemParameters p;  // the paper's alpha1 = 0.1, alpha2 = 0.5, mu = 0.25
+  p.mu = 0.0;
+  const double l = p.ell;
+  const std::vector<PolygonShape> shapes = {test::rectangle(0.8 * l, 0.8 * l),
+                                            test::rectangle(0.8 * l, 0.8 * l)};
+  const std::vector<Vector2d> at = {{-0.4 * l - 1e-4 * l, 0.0}, {0.4 * l + 1e-4 * l, 0.0}};
+  const Vector2d lo(-10 * l, -10 * l), hi(10 * l, 10 * l);
+
+  p.dt_ratio = 0.01;
+  try {
+    Simulation rejected(p, shapes, at, {0.0, 0.01}, lo, hi);
+    FAIL() << "dt/t_s = 0.01 with alpha1 = 0.1 and squares must be refused";
+  } catch (const soilprobe::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("dt_ratio"), std::string::npos) << what;
+    EXPECT_NE(what.find("kappa"), std::string::npos) << what;
+  }
+
+  p.dt_ratio = 1e-3;
+  Simulation probe(p, shapes, at, {0.0, 0.01}, lo, hi);
+  EXPECT_NEAR(probe.rotational_damping_factor(), 3.0, 1e-12);  // m (a^2/2) / (m a^2/6)
+  const double limit = probe.largest_stable_dt_ratio();
+  EXPECT_NEAR(limit, 0.169 * 0.1 / 4.0, 1e-12);
+
+  for (const double fraction : {0.95, 0.5}) {
+    p.dt_ratio = fraction * limit;
+    Simulation sim0(p, shapes, at, {0.0, 0.01}, lo, hi);
+    sim0.disable_walls();
+    const double v0 = 1e-3 * l / p.t_s();  // the grazing impact of the bug report
+    Simulation sim = with_velocities(sim0, {{v0, 0.0}, {-v0, 0.0}}, {0.0, 0.0});
+    const double e_in = momenta(sim).kinetic;
+    bool touched = false;
+    const double t_end = sim.time() + 40.0 * p.t_s();
+    while (sim.time() < t_end) {
+      sim.step();
+      touched = touched || sim.contact_count() > 0;
+      ASSERT_LE(momenta(sim).kinetic, e_in * (1.0 + 1e-9)) << "energy gain at t = " << sim.time();
+    }
+    EXPECT_TRUE(touched);
+    std::printf("[ measured ] corner damping at dt = %.2f x limit: kinetic energy out/in = %.3g\n",
+                fraction, momenta(sim).kinetic / e_in);
+  }
 }
