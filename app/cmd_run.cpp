@@ -200,7 +200,7 @@ class RunCommand final : public soilprobe::cli::Command {
     }
     if (has_stage("sample") && have("yield")) {
       std::vector<std::string> a{"yield", "--state", in_sample(seeds.front(), "sample")};
-      if (quick_) append(a, {"--directions", "4", "--increments", "4"});
+      if (quick_) append(a, {"--directions", "4"});  // 12 ramps each: calibrate needs >= 10 points
       for (auto& x : dem_quick_relaxation()) a.push_back(x);
       append(a, {"--workers"});
       a.push_back(cores_per_job(dem_jobs));
