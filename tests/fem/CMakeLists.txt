@@ -8,3 +8,7 @@ soilprobe_add_test(test_fem LABEL fem
   LIBS soilprobe_fem soilprobe_constitutive)
 # The command-line and MPI tests run the real executable.
 add_dependencies(test_fem soilprobe)
+# ... and the UMAT-ABI test loads build/lib/libsoilprobe_umat.so through `umat:LIB.so:CMNAME`.
+if(TARGET soilprobe_umat)
+  add_dependencies(test_fem soilprobe_umat)
+endif()

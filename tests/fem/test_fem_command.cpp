@@ -2,14 +2,18 @@
 // columns, and the same curve from a serial run and a 2-rank MPI run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "common/response_schema.hpp"
 #include "common/result_files.hpp"
+#include "constitutive/material_registry.hpp"
 
 namespace {
 
@@ -28,6 +32,12 @@ Shell sh(const std::string& cmd) {
   while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
   const int status = ::pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string fmt_double(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
 
 const std::string kExe = std::string(SOILPROBE_BIN_DIR) + "/soilprobe";
@@ -57,6 +67,65 @@ TEST(FemCommand, WritesTheBiaxialSchemaSummaryConvergenceAndVtu) {
   EXPECT_TRUE(fs::exists(out / "vtu" / "fields_0000.vtu"));
   EXPECT_TRUE(fs::exists(out / "vtu" / "fields_0008.vtu"));
   EXPECT_TRUE(fs::exists(out / "vtu" / "fields.pvd"));
+  // The VTU carries the stress, strain, state variables and the localization indicator.
+  std::ifstream vtu(out / "vtu" / "fields_0008.vtu");
+  const std::string xml((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
+  for (const char* field : {"displacement", "sigma_yy_Pa", "gamma_max", "acoustic_det_min_normalized",
+                            "imperfection_factor", "statev_"})
+    EXPECT_NE(xml.find(field), std::string::npos) << field;
+}
+
+// The same curve, row by row, in two runs' biaxial.csv.
+void expect_same_curve(const fs::path& a, const fs::path& b, double rtol) {
+  const auto ta = soilprobe::CsvTable::read(a / soilprobe::schema::kBiaxialCsv);
+  const auto tb = soilprobe::CsvTable::read(b / soilprobe::schema::kBiaxialCsv);
+  ASSERT_EQ(ta.rows(), tb.rows());
+  for (const char* c : {col::p, col::q, col::e, col::gamma})
+    for (std::size_t i = 0; i < ta.rows(); ++i) {
+      const double x = ta.column(c)[i], y = tb.column(c)[i];
+      EXPECT_NEAR(x, y, rtol * (std::abs(x) + 1e-6)) << c << " row " << i;
+    }
+}
+
+TEST(FemCommand, ACalibratedParamsJsonAndAUmatLibraryGiveTheBuiltInLawsCurve) {
+  // A params.json as `calibrate` writes it, with one parameter off its default (the first
+  // angle-like one, scaled), against the same value given as name=value; and the
+  // same law through the UMAT ABI of libsoilprobe_umat.so (`umat:LIB.so:CMNAME`).
+  const auto law = soilprobe::constitutive::make_material("drucker-prager", "");
+  std::vector<double> props = law->props();
+  const auto specs = law->parameter_specs();
+  ASSERT_EQ(specs.size(), props.size());
+  const std::size_t k = specs.size() > 2 ? 2 : 0;  // past E and nu: a strength parameter
+  props[k] = std::clamp(props[k] * 0.9, specs[k].min, specs[k].max);
+  const fs::path dir = fresh_dir("params");
+  fs::create_directories(dir);
+  std::string list;
+  for (double v : props) list += (list.empty() ? "" : ",") + fmt_double(v);
+  {
+    std::ofstream f(dir / "params.json");
+    f << R"({"models": {"dp": {"material": "drucker-prager", "cmname": "SP_DP", "props": [)"
+      << list << "]}}}";
+  }
+  const fs::path a = dir / "json", b = dir / "pairs", c = dir / "umat";
+  const Shell ra = sh(kExe + kArgs + " --no-vtu --props " + (dir / "params.json").string() +
+                      " --out " + a.string());
+  ASSERT_EQ(ra.code, 0) << ra.output;
+  const Shell rb = sh(kExe + kArgs + " --no-vtu --props " + specs[k].name + "=" + fmt_double(props[k]) +
+                      " --out " + b.string());
+  ASSERT_EQ(rb.code, 0) << rb.output;
+  expect_same_curve(a, b, 1e-12);
+  const std::string lib = std::string(SOILPROBE_BIN_DIR) + "/../lib/libsoilprobe_umat.so";
+  const Shell rc = sh(kExe + " fem --material umat:" + lib + ":SP_DP --props " + list +
+                      kArgs.substr(kArgs.find(" --lateral")) + " --no-vtu --out " + c.string());
+  ASSERT_EQ(rc.code, 0) << rc.output;
+  expect_same_curve(a, c, 1e-9);
+  // And the changed parameter changes the curve (the comparison above could fail).
+  const fs::path d = dir / "default";
+  ASSERT_EQ(sh(kExe + kArgs + " --no-vtu --out " + d.string()).code, 0);
+  const auto td = soilprobe::CsvTable::read(d / soilprobe::schema::kBiaxialCsv);
+  const auto tb = soilprobe::CsvTable::read(b / soilprobe::schema::kBiaxialCsv);
+  EXPECT_GT(std::abs(td.column(col::q).back() - tb.column(col::q).back()),
+            1e-3 * std::abs(td.column(col::q).back()));
 }
 
 TEST(FemCommand, AnUnknownMaterialIsNamed) {
