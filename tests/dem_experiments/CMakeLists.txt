@@ -2,13 +2,18 @@
 # campaigns. The dynamic tests share a cached 8 x 8 isotropic packing
 # (packing_fixture.hpp) and relaxation criteria looser than the experiments' default.
 soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 900
-  SOURCES test_rve.cpp test_campaign.cpp test_yield.cpp test_mpi_campaign.cpp
+  SOURCES test_rve.cpp test_campaign.cpp test_yield.cpp
   LIBS soilprobe_dem)
-# The MPI test runs the soilprobe executable under mpirun (skipped without one).
-add_dependencies(test_dem_experiments soilprobe)
+# The MPI test runs the soilprobe executable under mpirun (skipped without one). Its start
+# state is a strict relaxation of the 8 x 8 packing that took over 9 min on a cold cache
+# (69 s when the helper's cached fixture was warm): label dem-slow, like the probe tests.
+soilprobe_add_test(test_dem_mpi_campaign LABEL dem-slow TIMEOUT 3600
+  SOURCES test_mpi_campaign.cpp
+  LIBS soilprobe_dem)
+add_dependencies(test_dem_mpi_campaign soilprobe)
 find_package(MPI COMPONENTS C QUIET)
 if(SOILPROBE_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
-  target_compile_definitions(test_dem_experiments PRIVATE SOILPROBE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  target_compile_definitions(test_dem_mpi_campaign PRIVATE SOILPROBE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 # The stress-probe tests relax sheared packings to a strict equilibrium (over ten minutes
 # each on 2 cores), the stair test takes 3 min of CPU: label dem-slow (selected by -L dem,
