@@ -6,6 +6,7 @@
 //          (friction_angle_deg, dilatancy_angle_deg, poisson_initial, peak_q_over_p, ...)
 //   ... --quasi-static-check   -> the test again at twice the strain rate (t0/2), and
 //                                 quasi_static_check.json comparing the q/p and e curves
+#include <algorithm>
 #include <cmath>
 
 #include "app/dem_experiment_options.hpp"
@@ -52,8 +53,18 @@ class BiaxialCommand final : public cli::Command {
     dem::BiaxialSettings settings;
     settings.approach = dem_.approach_settings();
     // The approach to an isotropic state needs no strict relaxation (no increment is measured
-    // from it); the default criterion keeps it cheap.
-    settings.approach.relaxation = dem::RelaxationCriterion{};
+    // from it): the engine's default criterion, loosened by any looser --relax-* value and
+    // given up after --relax-max t_s at the latest (a loose quick sample may never meet the
+    // default and would otherwise relax for its full 2e4 t_s).
+    {
+      const dem::RelaxationCriterion user = dem_.criterion();
+      dem::RelaxationCriterion c{};
+      c.kinetic_ratio = std::max(c.kinetic_ratio, user.kinetic_ratio);
+      c.unbalanced_ratio = std::max(c.unbalanced_ratio, user.unbalanced_ratio);
+      c.wall_stress_tolerance = std::max(c.wall_stress_tolerance, user.wall_stress_tolerance);
+      c.max_time_ratio = std::min(c.max_time_ratio, user.max_time_ratio);
+      settings.approach.relaxation = c;
+    }
     settings.strain_rate_per_ts = strain_rate_;
 
     auto run_once = [&](double rate_factor, const std::string& label) {

@@ -181,8 +181,12 @@ class RunCommand final : public soilprobe::cli::Command {
                                      cores_per_job(dem_jobs)};
           // --quick: a 10x faster axial rate and a faster approach; not quasi-static, but
           // the same machinery and files (the CI size).
-          if (quick_) append(a, {"--strain-rate", "1e-4", "--increments", "50"});
-          for (auto& x : dem_quick_relaxation()) a.push_back(x);
+          // The approach keeps the engine's default equilibrium thresholds (biaxial loosens
+          // them only by looser --relax-* values): the loose quick sample still compacts there
+          // (e 0.37 instead of 0.48 with the probes' loose thresholds, and a sane Poisson ratio).
+          if (quick_)
+            append(a, {"--strain-rate", "1e-4", "--increments", "50", "--relax-max", "4000",
+                       "--approach-alpha4", "200", "--alpha4", "100"});
           s.jobs.push_back(job("DEM biaxial " + in_sample(seed, "") + "lateral=" + kpa_label(p), a,
                                in_sample(seed, "dem/biaxial/" + kpa_label(p)), quick_ ? 20.0 : 150.0));
         }
