@@ -123,4 +123,10 @@ std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<Campa
   return results;
 }
 
+std::string Campaign::numbered_key(const std::string& prefix, std::size_t k, int digits) {
+  std::string n = std::to_string(k);
+  if (static_cast<int>(n.size()) < digits) n.insert(0, static_cast<std::size_t>(digits) - n.size(), '0');
+  return prefix + n;
+}
+
 }  // namespace soilprobe::dem

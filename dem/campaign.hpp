@@ -72,6 +72,21 @@ class Campaign {
                                                  const CampaignOptions& options,
                                                  CampaignReport* report = nullptr) const;
 
+  /// run(), with the finished results decoded by Result::from_json, in run order (pending
+  /// runs are left out): what every experiment campaign returns.
+  template <class Result>
+  std::vector<Result> run_decoded(const std::vector<CampaignRun>& runs,
+                                  const CampaignOptions& options,
+                                  CampaignReport* report = nullptr) const {
+    std::vector<Result> out;
+    for (const auto& r : run(runs, options, report))
+      if (r) out.push_back(Result::from_json(*r));
+    return out;
+  }
+  /// The key of run k of a numbered family: prefix + k with `digits` zero-padded digits
+  /// ("probe_007").
+  static std::string numbered_key(const std::string& prefix, std::size_t k, int digits = 3);
+
   /// The stored result of a run, if it is finished with this campaign's fingerprint.
   std::optional<nlohmann::json> finished(const std::string& key) const;
   /// Stores a finished run's result (atomically), as run() does after computing it.

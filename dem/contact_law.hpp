@@ -83,7 +83,8 @@ struct ContactLaw {
                         double dt, double* xi) const {
     return evaluate(g, i, j, pair_constants(i, j), dt, xi);
   }
-  /// The same with the pair's constants precomputed (bit for bit the same result).
+  /// The same with the pair's constants precomputed (bit for bit the same result); reads
+  /// only the kinematics (x, v, omega) of the bodies, not their mass and radius.
   ContactForce evaluate(const ContactGeometry& g, const ContactBody& i, const ContactBody& j,
                         const PairConstants& pair, double dt, double* xi) const;
 

@@ -10,6 +10,11 @@ namespace soilprobe::dem {
 
 double DemParameters::t_s() const { return std::sqrt(rho * ell * ell / k_n); }
 double DemParameters::dt() const { return dt_ratio * t_s(); }
+
+double DemParameters::largest_stable_dt_ratio(double kappa) const {
+  const double rate = (1.0 + kappa) * std::max({1.0 / alpha1, 1.0 / alpha2, 2.0 / alpha3});
+  return kMaxStableDampingStep / rate;
+}
 double DemParameters::gamma_n() const { return 1.0 / (alpha1 * t_s()); }
 double DemParameters::gamma_t() const { return 1.0 / (alpha2 * t_s()); }
 double DemParameters::gamma_b() const { return 1.0 / (alpha3 * t_s()); }
@@ -48,16 +53,15 @@ void DemParameters::validate(const std::string& where) const {
   check(where, "verlet_skin_ratio", verlet_skin_ratio, 0, 10, true, "skin/ell in (0, 10]");
   check(where, "max_overlap_fraction", max_overlap_fraction, 0, 1, true,
         "a fraction in (0, 1]");
-  // The time step must resolve the fastest viscous relaxation. The six-value Gear method
-  // on x'' = -gamma x' - w^2 x is unstable for gamma dt > 0.169 (measured, w dt <= 0.1;
-  // docs/dem-engine.md), and a contact relaxes its relative velocity at a rate of at
-  // least gamma: dt/t_s > 0.16 min(alpha) is unstable even for an isolated pair.
-  const double fastest = std::min({alpha1, alpha2, alpha3});
-  if (dt_ratio > 0.16 * fastest) {
+  // The time step must resolve the fastest viscous relaxation; with kappa = 0 this is
+  // unstable even for point masses (the Simulation checks its polygons' kappa).
+  const double limit = largest_stable_dt_ratio(0.0);
+  if (dt_ratio > limit) {
     std::ostringstream got;
-    got << "dt_ratio = " << dt_ratio << " with min(alpha1, alpha2, alpha3) = " << fastest;
+    got << "dt_ratio = " << dt_ratio << " with alpha1 = " << alpha1 << ", alpha2 = " << alpha2
+        << ", alpha3 = " << alpha3 << " (largest stable: " << limit << ")";
     throw InputError(describe_bad_value(
-        where, "dt_ratio", "dt/t_s <= 0.16 min(alpha1, alpha2, alpha3) (a stable Gear step)",
+        where, "dt_ratio", "dt/t_s <= 0.169 / max(1/alpha1, 1/alpha2, 2/alpha3) (a stable Gear step)",
         got.str()));
   }
 }

@@ -55,8 +55,24 @@ struct DemParameters {
   double zeta() const { return k_t / k_n; }
 
   /// Throws InputError naming the parameter (and `where`, e.g. the config file) if any
-  /// value is NaN, infinite or outside its admissible range.
+  /// value is NaN, infinite or outside its admissible range, or if dt_ratio exceeds
+  /// largest_stable_dt_ratio(0) (unstable whatever the shapes).
   void validate(const std::string& where = "DEM parameters") const;
+
+  /// Largest gamma dt for which the six-value Gear step of x'' = -gamma x' - w^2 x is
+  /// stable (measured, w dt <= 0.1; docs/dem-engine.md "Time step and damping").
+  static constexpr double kMaxStableDampingStep = 0.169;
+  /// The largest dt/t_s for which the viscous damping of one contact is stable, for polygons
+  /// with kappa = max m r_b^2 / I (r_b: bounding radius). A contact damps the relative
+  /// velocity v_n of its two material points with the force m gamma v_n (m the effective
+  /// mass); the inverse mass of the contact point along n is
+  ///     1/m_i + 1/m_j + (l_i x n)^2 / I_i + (l_j x n)^2 / I_j  <=  (1 + kappa) / m
+  /// (|l x n| <= r_b, m/m_i + m/m_j = 1), so v_n relaxes at up to (1 + kappa) gamma: 4 gamma
+  /// for squares. A wall's vertex damper acts on one polygon, up to two vertices at once.
+  ///     dt/t_s <= 0.169 / ((1 + kappa) max(1/alpha1, 1/alpha2, 2/alpha3)).
+  /// kappa = 0 (point masses) is the shape-independent bound validate() checks; the
+  /// Simulation checks its shapes' kappa.
+  double largest_stable_dt_ratio(double kappa) const;
 
   /// The dimensionless groups (alpha1..alpha4, zeta, mu, sigma/k_n, dt/t_s) as one line.
   std::string dimensionless_summary(double sigma) const;

@@ -190,15 +190,6 @@ void Simulation::set_fixed(int k, bool fixed) {
 
 void Simulation::disable_walls() { walls_enabled_ = false; }
 
-double Simulation::largest_stable_dt_ratio() const {
-  // The fastest relaxation rate in units of 1/t_s: contacts (1 + kappa)/alpha for the
-  // normal and tangential dampers; a wall's vertex damper acts on a polygon's own mass, up
-  // to two vertices at once: 2 (1 + kappa)/alpha3.
-  const double rate = (1.0 + kappa_) * std::max({1.0 / params_.alpha1, 1.0 / params_.alpha2,
-                                                 2.0 / params_.alpha3});
-  return max_stable_damping_step / rate;
-}
-
 void Simulation::check_damping_stability(const std::string& where) const {
   const double limit = largest_stable_dt_ratio();
   if (params_.dt_ratio <= limit) return;
@@ -208,7 +199,7 @@ void Simulation::check_damping_stability(const std::string& where) const {
       << " and kappa = max m r_b^2/I = " << num(kappa_)
       << " of these polygons: a corner contact would relax its velocity at up to (1 + kappa)/alpha "
          "per t_s, beyond the stable Gear step gamma dt <= "
-      << max_stable_damping_step << "; use dt_ratio <= " << num(limit)
+      << DemParameters::kMaxStableDampingStep << "; use dt_ratio <= " << num(limit)
       << " or larger alphas";
   throw InputError(describe_bad_value(where, "dt_ratio",
                                       "dt/t_s <= 0.169 / ((1 + kappa) max(1/alpha1, 1/alpha2, 2/alpha3))",
@@ -547,10 +538,12 @@ void Simulation::step_phases(StepFlags& flags) {
       continue;
     }
     ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
-    ContactBody bi{positions_[i], {r1[3 * i] * inv_dt, r1[3 * i + 1] * inv_dt},
-                   r1[3 * i + 2] * inv_dt, fixed_[i] ? kInfiniteMass : mass_[i], radius_[i]};
-    ContactBody bj{positions_[j], {r1[3 * j] * inv_dt, r1[3 * j + 1] * inv_dt},
-                   r1[3 * j + 2] * inv_dt, fixed_[j] ? kInfiniteMass : mass_[j], radius_[j]};
+    // Kinematics only: the masses and radii are in the slot's PairConstants (set when the
+    // slot was made, and by set_fixed).
+    const ContactBody bi{positions_[i], {r1[3 * i] * inv_dt, r1[3 * i + 1] * inv_dt},
+                         r1[3 * i + 2] * inv_dt};
+    const ContactBody bj{positions_[j], {r1[3 * j] * inv_dt, r1[3 * j + 1] * inv_dt},
+                         r1[3 * j + 2] * inv_dt};
     const ContactForce f = law_.evaluate(g, bi, bj, sl.pair, dt, &sl.xi);
     sl.active = true;
     sl.area = ov.area;

@@ -195,22 +195,12 @@ class Simulation {
   /// step is declared unstable (an energy blow-up).
   static constexpr double max_step_displacement = 0.005;
 
-  /// Largest gamma dt for which the six-value Gear step of x'' = -gamma x' - w^2 x is
-  /// stable (measured, w dt <= 0.1; docs/dem-engine.md "Time step and damping").
-  static constexpr double max_stable_damping_step = 0.169;
   /// kappa = max over the shapes of m r_b^2 / I (r_b: bounding radius): how much faster than
-  /// gamma a contact at a vertex relaxes its relative velocity, see largest_stable_dt_ratio.
+  /// gamma a contact at a vertex relaxes its relative velocity.
   double rotational_damping_factor() const { return kappa_; }
-  /// The largest dt/t_s for which the viscous damping of one contact is stable with these
-  /// shapes and alphas. A contact damps the relative velocity of its two material points,
-  /// v_n, with the force m gamma v_n (m the effective mass of the pair); the velocity that
-  /// force changes is that of the contact point, whose inverse mass along n is
-  ///     1/m_i + 1/m_j + (l_i x n)^2 / I_i + (l_j x n)^2 / I_j  <=  (1 + kappa) / m
-  /// (|l x n| <= r_b, m/m_i + m/m_j = 1). So v_n relaxes at up to (1 + kappa) gamma, 4 gamma
-  /// for squares, 3.4 gamma for regular hexagons: a corner contact at dt/t_s = 0.01 with
-  /// alpha1 = 0.1 is 2.4 times beyond the Gear limit, which is the "energy gain" of grazing
-  /// corner impacts (docs/dem-engine.md). Walls: up to two vertices of a polygon in one wall.
-  double largest_stable_dt_ratio() const;
+  /// parameters().largest_stable_dt_ratio(kappa) for these shapes; the Simulation refuses a
+  /// larger dt_ratio (InputError) at construction and in set_control_parameters.
+  double largest_stable_dt_ratio() const { return params_.largest_stable_dt_ratio(kappa_); }
 
  private:
   // One candidate pair of the broad phase: its spring (history) and the result of the last

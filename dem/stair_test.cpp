@@ -118,18 +118,12 @@ std::vector<StairPathResult> run_stairs(const Simulation& start, const loading::
   std::vector<CampaignRun> runs;
   runs.push_back({"reference", [&] { return run_reference_path(start, prog, settings).to_json(); }});
   for (std::size_t k = 0; k < prog.steps_Pa.size(); ++k) {
-    char key[32];
-    std::snprintf(key, sizeof key, "stairs_%02zu", k);
     const double step = prog.steps_Pa[k];
-    runs.push_back({key, [&start, &prog, &settings, step] {
+    runs.push_back({Campaign::numbered_key("stairs_", k, 2), [&start, &prog, &settings, step] {
                       return run_stair_path(start, prog, step, settings).to_json();
                     }});
   }
-  const auto results = campaign.run(runs, options, report);
-  std::vector<StairPathResult> out;
-  for (const auto& r : results)
-    if (r) out.push_back(StairPathResult::from_json(*r));
-  return out;
+  return campaign.run_decoded<StairPathResult>(runs, options, report);
 }
 
 }  // namespace soilprobe::dem

@@ -112,18 +112,12 @@ std::vector<ProbeResponse> run_envelope(const Simulation& start, const loading::
   const std::vector<double> thetas = program.thetas();
   std::vector<CampaignRun> runs;
   for (std::size_t k = 0; k < thetas.size(); ++k) {
-    char key[32];
-    std::snprintf(key, sizeof key, "probe_%03zu", k);
     const double theta = thetas[k];
-    runs.push_back({key, [&start, &program, &settings, theta] {
+    runs.push_back({Campaign::numbered_key("probe_", k), [&start, &program, &settings, theta] {
                       return run_probe(start, program.amplitude, theta, settings).to_json();
                     }});
   }
-  const auto results = campaign.run(runs, options, report);
-  std::vector<ProbeResponse> out;
-  for (const auto& r : results)
-    if (r) out.push_back(ProbeResponse::from_json(*r));
-  return out;
+  return campaign.run_decoded<ProbeResponse>(runs, options, report);
 }
 
 }  // namespace soilprobe::dem

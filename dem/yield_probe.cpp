@@ -104,18 +104,12 @@ std::vector<ReloadResult> run_yield_probing(const Simulation& unloaded,
   const std::vector<double> dirs = prog.directions();
   std::vector<CampaignRun> runs;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
-    char key[32];
-    std::snprintf(key, sizeof key, "reload_%03zu", k);
     const double th = dirs[k];
-    runs.push_back({key, [&unloaded, &prog, &settings, th] {
+    runs.push_back({Campaign::numbered_key("reload_", k), [&unloaded, &prog, &settings, th] {
                       return run_reload(unloaded, prog, th, settings).to_json();
                     }});
   }
-  const auto results = campaign.run(runs, options, report);
-  std::vector<ReloadResult> out;
-  for (const auto& r : results)
-    if (r) out.push_back(ReloadResult::from_json(*r));
-  return out;
+  return campaign.run_decoded<ReloadResult>(runs, options, report);
 }
 
 }  // namespace soilprobe::dem
