@@ -35,6 +35,10 @@ class SampleCommand final : public cli::Command {
           "friction coefficient during the consolidation under gravity (-1: the model's mu); "
           "a lower value gives a denser start for the cycles",
           -1.0, 10.0);
+    o.add("cycle-friction", cycle_friction_,
+          "friction coefficient during the densification cycles (-1: the model's mu); a lower "
+          "value densifies faster; the model's mu is restored for the final relaxation",
+          -1.0, 10.0);
     o.add("threads", threads_, "OpenMP threads of the force loop", 1, 256);
     o.flag("quick", quick_, "a small fast configuration for tests (n = 25, 2 cycles)");
   }
@@ -61,6 +65,7 @@ class SampleCommand final : public cli::Command {
     opt.cycle_period_ratio = cycle_period_;
     opt.threads = threads_;
     opt.consolidation_friction = consolidation_friction_;
+    opt.cycle_friction = cycle_friction_;
     if (quick_) {
       opt.relaxation.max_time_ratio = 800;
       opt.final_relaxation_ratio = 20;
@@ -106,6 +111,14 @@ class SampleCommand final : public cli::Command {
         {"time_s", sim.time()},
         {"steps", sim.step_count()},
         {"densification", history},
+        {"preparation",
+         {{"confining_pressure_Pa", opt.confining_pressure},
+          {"cyclic_amplitude", opt.cyclic_amplitude},
+          {"cycle_period_ratio", opt.cycle_period_ratio},
+          {"max_cycles", opt.max_cycles},
+          {"consolidation_friction", opt.consolidation_friction < 0 ? params.mu
+                                                                    : opt.consolidation_friction},
+          {"cycle_friction", opt.cycle_friction < 0 ? params.mu : opt.cycle_friction}}},
         {"parameters", params.to_json()},
         {"state_file", "sample.state"},
         {"vtk_file", "sample.vtk"}};
@@ -126,6 +139,7 @@ class SampleCommand final : public cli::Command {
   int cycles_ = 20;
   double cycle_period_ = 200.0;
   double consolidation_friction_ = -1.0;
+  double cycle_friction_ = -1.0;
   int threads_ = 1;
   bool quick_ = false;
 };

@@ -101,6 +101,10 @@ PreparedSample prepare_sample(const DemParameters& parameters,
                    o.target_void_ratio < 1,
                "target_void_ratio", "a void ratio in (0, 1)", o.target_void_ratio);
   check_option(o.max_cycles >= 0, "max_cycles", ">= 0", o.max_cycles);
+  check_option(std::isfinite(o.consolidation_friction), "consolidation_friction",
+               "a friction coefficient >= 0 (or < 0 for the model's mu)", o.consolidation_friction);
+  check_option(std::isfinite(o.cycle_friction), "cycle_friction",
+               "a friction coefficient >= 0 (or < 0 for the model's mu)", o.cycle_friction);
   check_option(std::isfinite(o.consolidation_pressure_ratio) && o.consolidation_pressure_ratio > 0 &&
                    o.consolidation_pressure_ratio <= 1,
                "consolidation_pressure_ratio", "a fraction of p_c in (0, 1]",
@@ -149,6 +153,7 @@ PreparedSample prepare_sample(const DemParameters& parameters,
     spdlog::warn("sample: the consolidated void ratio {:.4f} is already below the target {:.4f}",
                  s.void_ratio(), o.target_void_ratio);
   } else if (o.max_cycles > 0) {
+    if (o.cycle_friction >= 0) s.set_friction(o.cycle_friction);
     start_cyclic_loading(s, pc, o.cyclic_amplitude * pc, t0);
     const double t_begin = s.time();
     for (int c = 1; c <= o.max_cycles; ++c) {
@@ -164,7 +169,9 @@ PreparedSample prepare_sample(const DemParameters& parameters,
                  out.history.size(), s.void_ratio(), o.target_void_ratio);
   }
 
-  // 5. Back to the isotropic stress p_c with the model's own control parameters; relax.
+  // 5. Back to the isotropic stress p_c with the model's own friction and control
+  // parameters; relax.
+  s.set_friction(mu);
   smooth_stress_ramp(s, pc, pc, t0, stage_observer("final relaxation"));
   s.set_control_parameters(parameters.alpha1, parameters.alpha2, parameters.alpha3,
                            parameters.dt_ratio);

@@ -40,6 +40,10 @@ struct SamplePreparationOptions {
   double target_void_ratio = 0.22;
   int max_cycles = 20;
   double consolidation_friction = -1;  ///< mu during consolidation (< 0: the model's mu)
+  /// mu during the densification cycles (< 0: the model's mu). A lower friction lets the
+  /// grains slide past each other under the cycles, the usual DEM way to reach a target
+  /// density (the model's mu is restored for the final relaxation, step 5).
+  double cycle_friction = -1;
   /// Gravity and wall stress during consolidation as a fraction of p_c: a gentle fall keeps
   /// the impact overlaps small; the stress is then ramped smoothly to p_c.
   double consolidation_pressure_ratio = 0.5;
