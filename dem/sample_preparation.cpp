@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <Eigen/Geometry>
+
 #include "common/conventions.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
@@ -28,30 +30,52 @@ Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::
   const std::size_t n = cells.size();
   std::vector<PolygonShape> shapes;
   shapes.reserve(n);
-  double r_max = 0;
   for (std::size_t k = 0; k < n; ++k) {
     Eigen::Vector2d c;
     shapes.push_back(make_polygon_shape(cells[k], &c, "Voronoi cell " + std::to_string(k)));
-    r_max = std::max(r_max, shapes.back().bounding_radius);
   }
-  // Deal the cells in random order onto a grid of spacing 2 r_max (+1 %), random angles:
-  // no two bounding circles overlap whatever the orientation.
+  // Deal the cells in random order and random orientation into rows ("shelves"): each
+  // polygon's rotated bounding box is put to the right of the previous one with a gap of
+  // 1 % of ell, a row closes when it is about as wide as the square root of the boxes'
+  // total area (times 1.2), and the next row starts above the highest box of the row. Boxes do not overlap,
+  // so neither do the polygons; the start is a loose packing (void ratio ~ 1.2) instead
+  // of a grid of bounding circles (~ 2.5), which the gravity consolidation would have to
+  // close first. Random orientations keep the cells from falling back into their tiling.
   Random rng(seed ^ 0x9e3779b97f4a7c15ULL);
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   for (std::size_t k = n; k > 1; --k) std::swap(order[k - 1], order[rng.below(k)]);
-  const double a = 2.02 * r_max;
+  std::vector<double> phi(n);
+  std::vector<Eigen::AlignedBox2d> boxes(n);
+  double box_area = 0.0;
+  for (std::size_t site = 0; site < n; ++site) {
+    phi[site] = rng.uniform(0.0, 2.0 * kPi);
+    const Eigen::Rotation2Dd rot(phi[site]);
+    for (const auto& v : shapes[order[site]].vertices) boxes[site].extend(rot * v);
+    box_area += boxes[site].sizes().prod();
+  }
+  const double gap = 0.01 * ell;
+  // The rows come out ~1.4 times taller than the boxes' mean height (the tallest box of a
+  // row sets it): widen them by 1.2 for a roughly square start.
+  const double row_width = 1.2 * std::sqrt(box_area);
   std::vector<PolygonShape> placed_shapes(n);
   std::vector<Eigen::Vector2d> x(n);
-  std::vector<double> phi(n);
+  double cursor_x = gap, row_bottom = gap, row_top = gap, width = 0.0;
   for (std::size_t site = 0; site < n; ++site) {
-    const std::size_t gx = site % static_cast<std::size_t>(nx);
-    const std::size_t gy = site / static_cast<std::size_t>(nx);
+    const Eigen::AlignedBox2d& b = boxes[site];
+    if (cursor_x > gap && cursor_x + b.sizes().x() > row_width) {  // next row
+      width = std::max(width, cursor_x);
+      cursor_x = gap;
+      row_bottom = row_top + gap;
+    }
     placed_shapes[site] = shapes[order[site]];
-    x[site] = {(static_cast<double>(gx) + 0.5) * a, (static_cast<double>(gy) + 0.5) * a};
-    phi[site] = rng.uniform(0.0, 2.0 * kPi);
+    // The body frame's origin is the centroid: shift it so that the box starts at the cursor.
+    x[site] = {cursor_x - b.min().x(), row_bottom - b.min().y()};
+    cursor_x += b.sizes().x() + gap;
+    row_top = std::max(row_top, row_bottom + b.sizes().y());
   }
-  const Eigen::Vector2d lo(0.0, 0.0), hi(nx * a, ny * a);
+  width = std::max(width, cursor_x);
+  const Eigen::Vector2d lo(0.0, 0.0), hi(width, row_top + gap);
   return Simulation(parameters, std::move(placed_shapes), x, phi, lo, hi);
 }
 

@@ -2,10 +2,10 @@
 //
 //  1. Shapes: the periodic Voronoi cells of one random point per cell of an nx x ny square
 //     lattice of side ell (dem/voronoi.hpp).
-//  2. Loose placement: the cells are dealt in random order onto a square grid of spacing
-//     2 max(bounding radius) with random orientations, so that no two polygons overlap
-//     (the cells would otherwise fall back into their perfect tiling, void ratio 0), and a
-//     frame of walls is put around the grid.
+//  2. Loose placement: the cells, in random order and with random orientations, are put
+//     side by side in rows by their rotated bounding boxes (no two overlap), and a frame of
+//     walls is put around the rows (random orientations keep the cells from falling back
+//     into their perfect tiling, void ratio 0).
 //  3. Consolidation: central gravity g = -g_c r towards the centre of mass, with g_c chosen
 //     so that the gravitational pressure at the centre of a disk of the sample's area is
 //     p_g = consolidation_pressure_ratio p_c (g_c = 2 p_g / (rho R^2)), while the walls

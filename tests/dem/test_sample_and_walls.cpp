@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "common/result_files.hpp"
+#include "dem/convex_overlap.hpp"
 #include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
 
@@ -37,6 +38,37 @@ TEST(Walls, ASampleUnderConstantStressSettlesWhereTheWallForceIsSigmaTimesLength
   EXPECT_NEAR(sim.wall_reaction(kBottomWall), sy * sim.width(), 2e-3 * sy * sim.width());
   EXPECT_NEAR(sim.wall_reaction(kTopWall), sy * sim.width(), 2e-3 * sy * sim.width());
   EXPECT_GT(sim.contact_count(), 25);
+}
+
+TEST(LooseAssembly, RowsOfRotatedBoxesOverlapNowhereAndStayInsideTheWalls) {
+  DemParameters params;
+  params.alpha1 = 1.0;
+  params.dt_ratio = 0.005;
+  const Simulation sim = loose_assembly(params, 20, 20, 7);
+  ASSERT_EQ(sim.size(), 400);
+  std::vector<std::vector<Eigen::Vector2d>> v(400);
+  for (int k = 0; k < sim.size(); ++k) v[static_cast<std::size_t>(k)] = sim.vertices(k);
+  // Every pair, exactly (no broad phase): no overlap, not even touching within rounding.
+  int overlapping = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (std::size_t j = i + 1; j < v.size(); ++j)
+      if (convex_overlap(v[i].data(), static_cast<int>(v[i].size()), v[j].data(),
+                         static_cast<int>(v[j].size())).area > 0.0)
+        ++overlapping;
+  EXPECT_EQ(overlapping, 0);
+  EXPECT_EQ(sim.contact_count(), 0);
+  for (const auto& poly : v)
+    for (const auto& p : poly) {
+      EXPECT_GT(p.x(), sim.wall_position(kLeftWall));
+      EXPECT_LT(p.x(), sim.wall_position(kRightWall));
+      EXPECT_GT(p.y(), sim.wall_position(kBottomWall));
+      EXPECT_LT(p.y(), sim.wall_position(kTopWall));
+    }
+  // Loose but not a dilute gas: the rows of boxes (~1.2), not a grid of circles (~2.5);
+  // and roughly square.
+  EXPECT_GT(sim.void_ratio(), 0.3);
+  EXPECT_LT(sim.void_ratio(), 1.5);
+  EXPECT_NEAR(sim.width() / sim.height(), 1.0, 0.25);
 }
 
 TEST(SampleCommand, QuickRunWritesSampleJsonStateAndVtk) {
