@@ -5,8 +5,9 @@
 //   -> point driver and FE biaxial tests with the calibrated laws -> report
 //
 // Every stage is a set of independent runs of the other subcommands, each in its own
-// folder of the run folder (common/pipeline.hpp): a rerun skips what is up to date, a
-// killed run resumes where it stopped. With `--config pipeline.toml`, the table [run]
+// folder of the run folder (common/pipeline.hpp): a rerun skips what is up to date (same
+// arguments, inputs and code of the modules the subcommand runs, common/code_fingerprint.hpp),
+// a killed run resumes where it stopped. With `--config pipeline.toml`, the table [run]
 // configures this command and every other table ([sample], [probe], [fem], ...) reaches
 // the subcommand of its name, so one file describes a whole campaign.
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <set>
 
 #include "common/cli.hpp"
+#include "common/code_fingerprint.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/pipeline.hpp"
@@ -73,7 +75,9 @@ class RunCommand final : public soilprobe::cli::Command {
     if (quick_) apply_quick();
     validate();
     const fs::path exe = fs::read_symlink("/proc/self/exe");
-    soilprobe::pipeline::Pipeline pipe(ctx.out, exe);
+    soilprobe::pipeline::Pipeline pipe(ctx.out, exe, [](const std::string& module) {
+      return soilprobe::code_fingerprint(module);
+    });
     pipe.set_heartbeat(heartbeat_);
     config_args_.clear();
     std::vector<fs::path> inputs;
@@ -99,9 +103,11 @@ class RunCommand final : public soilprobe::cli::Command {
       return std::to_string(std::max<std::size_t>(1, static_cast<std::size_t>(workers_) /
                                                          std::max<std::size_t>(1, jobs)));
     };
+    // A job's key holds the fingerprints of the code its subcommand (args[0]) runs.
     auto job = [&](std::string label, std::vector<std::string> args, fs::path out, double cost) {
+      std::vector<std::string> code = soilprobe::subcommand_code(args.front());
       args.insert(args.begin() + 1, config_args_.begin(), config_args_.end());
-      return Job{std::move(label), std::move(args), std::move(out), cost, inputs};
+      return Job{std::move(label), std::move(args), std::move(out), cost, inputs, std::move(code)};
     };
     std::vector<std::string> done_stages;
     auto add = [&](Stage s) {

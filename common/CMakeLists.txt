@@ -30,3 +30,22 @@ target_link_libraries(soilprobe_common
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog
   PRIVATE tomlplusplus::tomlplusplus OpenSSL::Crypto)
 soilprobe_target_defaults(soilprobe_common)
+
+# soilprobe_code_fingerprint: the SHA-256 of each module's source files (common/code_fingerprint.hpp),
+# recomputed at every build by cmake/CodeFingerprint.cmake; the table is rewritten only when a
+# fingerprint changed. A library of its own so that editing a source relinks only what links
+# it (the executable and test_common), not everything that links soilprobe_common.
+set(fingerprint_inc ${CMAKE_CURRENT_BINARY_DIR}/code_fingerprint.inc)
+add_custom_target(soilprobe_fingerprint_table
+  COMMAND ${CMAKE_COMMAND}
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUTPUT=${fingerprint_inc}
+          -P ${PROJECT_SOURCE_DIR}/cmake/CodeFingerprint.cmake
+  BYPRODUCTS ${fingerprint_inc}
+  COMMENT "soilprobe code fingerprints of the source modules")
+add_library(soilprobe_code_fingerprint STATIC code_fingerprint.cpp)
+add_dependencies(soilprobe_code_fingerprint soilprobe_fingerprint_table)
+target_include_directories(soilprobe_code_fingerprint
+  PUBLIC ${PROJECT_SOURCE_DIR}
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+soilprobe_target_defaults(soilprobe_code_fingerprint)

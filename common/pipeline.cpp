@@ -77,6 +77,13 @@ std::string last_log_line(const fs::path& log) {
   return line.empty() ? "" : " | " + line;
 }
 
+// {module: fingerprint} of the code a job runs (a JSON object: sorted, order-independent).
+nlohmann::json code_digest(const Job& job, const CodeFingerprint& code) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& m : job.code) j[m] = code(m);
+  return j;
+}
+
 }  // namespace
 
 std::string directory_digest(const fs::path& dir) {
@@ -101,8 +108,10 @@ std::string directory_digest(const fs::path& dir) {
   return sha256_hex(all);
 }
 
-Pipeline::Pipeline(fs::path root, fs::path executable)
-    : root_(fs::absolute(root)), executable_(fs::absolute(executable)) {}
+Pipeline::Pipeline(fs::path root, fs::path executable, CodeFingerprint code)
+    : root_(fs::absolute(root)), executable_(fs::absolute(executable)), code_(std::move(code)) {
+  if (!code_) throw std::invalid_argument("pipeline: no code fingerprints");
+}
 
 void Pipeline::add_stage(Stage stage) {
   for (const auto& d : stage.depends_on) {
@@ -110,6 +119,16 @@ void Pipeline::add_stage(Stage stage) {
                                    [&](const Stage& s) { return s.name == d; });
     if (!known)
       throw std::invalid_argument("stage '" + stage.name + "' depends on unknown stage '" + d + "'");
+  }
+  for (const auto& job : stage.jobs) {
+    if (job.code.empty())
+      throw std::invalid_argument("stage '" + stage.name + "', job '" + job.label +
+                                  "': names no code modules");
+    try {
+      code_digest(job, code_);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("stage '" + stage.name + "', job '" + job.label + "': " + e.what());
+    }
   }
   stages_.push_back(std::move(stage));
 }
@@ -126,7 +145,7 @@ std::string Pipeline::stage_inputs_digest(const Stage& stage) const {
 
 std::string Pipeline::job_key(const Stage& stage, const Job& job) const {
   nlohmann::json j;
-  j["version"] = version_string();
+  j["code"] = code_digest(job, code_);
   j["args"] = job.args;
   j["out"] = job.out.string();
   j["inputs"] = stage_inputs_digest(stage);
@@ -189,6 +208,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
     struct Running {
       const Job* job;
       std::string key;
+      nlohmann::json code;
       std::chrono::steady_clock::time_point start;
     };
     std::map<pid_t, Running> running;
@@ -203,7 +223,8 @@ std::vector<StageReport> Pipeline::run(int workers) {
         std::error_code ec;
         fs::remove(out / kJobRecord, ec);
         const pid_t pid = spawn_job(executable_, job.args, root_, job.out, fs::absolute(out / kJobLog));
-        running[pid] = {&job, job_key(stage, job), std::chrono::steady_clock::now()};
+        running[pid] = {&job, job_key(stage, job), code_digest(job, code_),
+                        std::chrono::steady_clock::now()};
         spdlog::info("  start  {}", job.label);
       }
       // Wait for a job to end, printing every heartbeat_s a progress line: the running jobs,
@@ -246,7 +267,8 @@ std::vector<StageReport> Pipeline::run(int workers) {
       if (code == 0) {
         write_file_atomic(out / kJobRecord,
                           nlohmann::json{{"key", r.key}, {"label", r.job->label},
-                                         {"args", r.job->args}, {"seconds", secs},
+                                         {"args", r.job->args}, {"code", r.code},
+                                         {"seconds", secs},
                                          {"date", utc_timestamp()}}
                                   .dump(2) +
                               "\n");

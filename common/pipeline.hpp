@@ -4,11 +4,17 @@
 //
 // Resumability and skipping work like a build system's:
 //  * a job's KEY is the SHA-256 of its command line (output paths relative to the run
-//    folder), the tool version and the checksums of every file of the stages it depends on;
+//    folder), the fingerprints of the code modules its subcommand runs (Job::code,
+//    common/code_fingerprint.hpp: the SHA-256 of each module's source files at build time),
+//    the checksums of its input files (the configuration) and of every file of the stages it
+//    depends on. The tool version (git describe) is NOT part of it: a commit that changes
+//    only docs or tests reruns nothing, one that changes a module (say the DEM engine)
+//    reruns the jobs that run it and, through their new output files, what depends on them;
 //  * when a job finishes with exit code 0 its key is written (atomically) to
-//    <job out>/.job.json; a rerun skips every job whose recorded key equals its current key,
-//    so a stage whose inputs and configuration did not change costs nothing, and a killed
-//    run resumes at the first unfinished job;
+//    <job out>/.job.json (with the fingerprints it was made with); a rerun skips every job
+//    whose recorded key equals its current key, so a stage whose code, inputs and
+//    configuration did not change costs nothing, and a killed run resumes at the first
+//    unfinished job;
 //  * a job that fails stops the pipeline after the running jobs end; what finished stays
 //    finished (and is skipped next time).
 // Jobs of one stage run in parallel on `workers` processes. Progress per stage and overall,
@@ -16,6 +22,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,6 +38,9 @@ struct Job {
   /// Files outside the run folder whose content the job reads (e.g. the configuration):
   /// their checksums are part of the job's key.
   std::vector<std::filesystem::path> input_files;
+  /// The code modules the job's subcommand runs (soilprobe::subcommand_code): their
+  /// fingerprints are part of the job's key. At least one.
+  std::vector<std::string> code;
 };
 
 struct Stage {
@@ -46,12 +56,18 @@ struct StageReport {
   double seconds = 0.0;
 };
 
+/// The fingerprint of a code module of the executable (soilprobe::code_fingerprint for the
+/// running soilprobe, which is also what the jobs run); throws for an unknown module.
+using CodeFingerprint = std::function<std::string(const std::string& module)>;
+
 class Pipeline {
  public:
-  /// `root` is the run folder; `executable` the program every job runs.
-  Pipeline(std::filesystem::path root, std::filesystem::path executable);
+  /// `root` is the run folder; `executable` the program every job runs, `code` the
+  /// fingerprints of its modules.
+  Pipeline(std::filesystem::path root, std::filesystem::path executable, CodeFingerprint code);
 
-  /// Appends a stage; its dependencies must already be added (throws std::invalid_argument).
+  /// Appends a stage; its dependencies must already be added and every job must name known
+  /// code modules (throws std::invalid_argument).
   void add_stage(Stage stage);
   const std::vector<Stage>& stages() const { return stages_; }
 
@@ -71,6 +87,7 @@ class Pipeline {
   std::string stage_inputs_digest(const Stage& stage) const;
   std::filesystem::path root_;
   std::filesystem::path executable_;
+  CodeFingerprint code_;
   std::vector<Stage> stages_;
   double heartbeat_s_ = 30.0;
 };

@@ -1,11 +1,19 @@
 // The resumable pipeline: jobs run once, skip when nothing changed, rerun when their
-// configuration or inputs change, and a failed run resumes without redoing finished jobs.
+// configuration, inputs or code change, and a failed run resumes without redoing finished
+// jobs. The code fingerprints are injected here; their build-time computation is tested by
+// tests/common/test_code_fingerprint.cmake (ctest -R Pipeline.CodeFingerprint).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
 
 #include "common/atomic_file.hpp"
+#include "common/code_fingerprint.hpp"
 #include "common/error.hpp"
 #include "common/pipeline.hpp"
 
@@ -40,11 +48,25 @@ struct Fixture {
     while (std::getline(in, line)) n += line == name;
     return n;
   }
+  // The code fingerprints the pipelines made by make() see: edit them to "change the code".
+  std::map<std::string, std::string> code{{"common", "c1"},      {"dem", "d1"},
+                                          {"calibration", "k1"}, {"constitutive", "m1"},
+                                          {"fem_demo", "f1"},    {"app", "a1"}};
+  CodeFingerprint fingerprints() const {
+    return [table = code](const std::string& m) {
+      const auto it = table.find(m);
+      if (it == table.end()) throw std::invalid_argument("unknown code module '" + m + "'");
+      return it->second;
+    };
+  }
+  // Stage a runs common+dem; b1 and b3 common+calibration, b2 common+constitutive.
   Pipeline make(const std::string& value_a = "1") const {
-    Pipeline p(root, exe);
-    p.add_stage({"a", {{"a", {"a", value_a}, "a", 1.0, {root / "cfg.toml"}}}, {}});
+    Pipeline p(root, exe, fingerprints());
+    p.add_stage({"a", {{"a", {"a", value_a}, "a", 1.0, {root / "cfg.toml"}, {"common", "dem"}}}, {}});
     p.add_stage({"b",
-                 {{"b1", {"b1", "x"}, "b/1", 1.0, {}}, {"b2", {"b2", "y"}, "b/2", 1.0, {}}, {"b3", {"b3", "z"}, "b/3", 1.0, {}}},
+                 {{"b1", {"b1", "x"}, "b/1", 1.0, {}, {"common", "calibration"}},
+                  {"b2", {"b2", "y"}, "b/2", 1.0, {}, {"common", "constitutive"}},
+                  {"b3", {"b3", "z"}, "b/3", 1.0, {}, {"calibration", "common"}}},
                  {"a"}});
     return p;
   }
@@ -119,8 +141,135 @@ TEST(Pipeline, AFailedJobStopsTheRunAndTheRerunResumes) {
 
 TEST(Pipeline, UnknownDependencyIsRejected) {
   Fixture f;
-  Pipeline p(f.root, f.exe);
+  Pipeline p(f.root, f.exe, f.fingerprints());
   EXPECT_THROW(p.add_stage({"x", {}, {"nope"}}), std::invalid_argument);
+}
+
+TEST(Pipeline, AJobMustNameKnownCodeModules) {
+  Fixture f;
+  Pipeline p(f.root, f.exe, f.fingerprints());
+  EXPECT_THROW(p.add_stage({"x", {{"x", {"x"}, "x", 1.0, {}, {}}}, {}}), std::invalid_argument);
+  try {
+    p.add_stage({"x", {{"x", {"x"}, "x", 1.0, {}, {"common", "nope"}}}, {}});
+    FAIL() << "expected an unknown code module to be rejected";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'nope'"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(p.stages().empty());
+}
+
+TEST(Pipeline, TheKeyChangesWithTheCodeOfItsModulesOnly) {
+  Fixture f;
+  const Pipeline p = f.make();
+  const Stage& a = p.stages()[0];
+  const std::string key = p.job_key(a, a.jobs[0]);
+  auto key_with = [&](const std::string& module, const std::string& fingerprint) {
+    Fixture g = f;
+    g.code[module] = fingerprint;
+    const Pipeline q = g.make();
+    return q.job_key(q.stages()[0], q.stages()[0].jobs[0]);
+  };
+  EXPECT_EQ(key_with("dem", "d1"), key);  // same fingerprint, same key
+  EXPECT_NE(key_with("dem", "d2"), key);
+  EXPECT_NE(key_with("common", "c2"), key);
+  EXPECT_EQ(key_with("constitutive", "m2"), key);
+  EXPECT_EQ(key_with("calibration", "k2"), key);
+  EXPECT_EQ(key_with("fem_demo", "f2"), key);
+  EXPECT_EQ(key_with("app", "a2"), key);
+  // The order in which a job names its modules does not matter.
+  const Stage& b = p.stages()[1];
+  Job b3_as_b1 = b.jobs[2];
+  b3_as_b1.args = b.jobs[0].args;
+  b3_as_b1.out = b.jobs[0].out;
+  EXPECT_EQ(p.job_key(b, b3_as_b1), p.job_key(b, b.jobs[0]));
+}
+
+TEST(Pipeline, ACodeChangeRerunsTheJobsThatRunItAndNothingElse) {
+  Fixture f;
+  f.make().run(1);
+  f.code["fem_demo"] = "f2";  // no job runs fem_demo (think: a commit to docs/ or tests/)
+  f.code["app"] = "a2";
+  auto reports = f.make().run(1);
+  EXPECT_EQ(reports[0].jobs_run + reports[1].jobs_run, 0);
+  f.code["constitutive"] = "m2";  // b2's code only
+  reports = f.make().run(1);
+  EXPECT_EQ(reports[0].jobs_run, 0);
+  EXPECT_EQ(reports[1].jobs_run, 1);
+  EXPECT_EQ(f.calls("b2"), 2);
+  EXPECT_EQ(f.calls("b1"), 1);
+  f.code["dem"] = "d2";  // a reruns; it writes the same result, so b stays up to date
+  reports = f.make().run(1);
+  EXPECT_EQ(f.calls("a"), 2);
+  EXPECT_EQ(reports[1].jobs_run, 0);
+  f.code["common"] = "c2";  // every job runs common
+  reports = f.make().run(1);
+  EXPECT_EQ(reports[0].jobs_run, 1);
+  EXPECT_EQ(reports[1].jobs_run, 3);
+  // The job record says which code it was made with.
+  const auto record = nlohmann::json::parse(read_file(f.root / "b/2/.job.json"));
+  EXPECT_EQ(record.at("code"), (nlohmann::json{{"common", "c2"}, {"constitutive", "m2"}}));
+}
+
+// The table compiled into this build by cmake/CodeFingerprint.cmake.
+TEST(Pipeline, CodeFingerprintsOfThisBuild) {
+  std::set<std::string> names;
+  for (const auto& m : code_modules()) {
+    EXPECT_TRUE(std::regex_match(m.fingerprint, std::regex("[0-9a-f]{64}"))) << m.name;
+    EXPECT_GT(m.files, 0) << m.name;
+    EXPECT_EQ(code_fingerprint(m.name), m.fingerprint);
+    names.insert(m.name);
+  }
+  for (const char* m : {"common", "dem", "constitutive", "calibration", "fem_demo", "app", "report",
+                        "app/cmd_sample", "app/cmd_run"})
+    EXPECT_EQ(names.count(m), 1u) << m;
+  EXPECT_NE(code_fingerprint("dem"), code_fingerprint("common"));
+  EXPECT_THROW(code_fingerprint("docs"), std::invalid_argument);
+  EXPECT_THROW(code_fingerprint("tests"), std::invalid_argument);
+}
+
+// subcommand_code lists, for every subcommand `soilprobe run` starts, at least the modules
+// whose files its app/cmd_<name>.cpp reaches through #include lines (a header's .cpp
+// counting as reached), so a new #include of another module cannot go unnoticed.
+TEST(Pipeline, SubcommandCodeCoversItsIncludes) {
+  const fs::path src = SOILPROBE_SOURCE_DIR;
+  const std::regex include_line(R"re(^\s*#\s*include\s*"([a-z_]+)/([^"]+)")re");
+  auto reached_modules = [&](const std::string& start) {
+    std::set<std::string> seen{start}, modules;
+    std::vector<std::string> todo{start};
+    while (!todo.empty()) {
+      const std::string file = todo.back();
+      todo.pop_back();
+      std::ifstream in(src / file);
+      std::string line;
+      std::smatch m;
+      while (std::getline(in, line)) {
+        if (!std::regex_search(line, m, include_line)) continue;
+        const std::string header = m[1].str() + "/" + m[2].str();
+        modules.insert(m[1].str());
+        std::vector<std::string> next{header};
+        const fs::path impl = fs::path(header).replace_extension(".cpp");
+        if (impl != fs::path(header)) next.push_back(impl.string());
+        for (const auto& n : next)
+          if (fs::exists(src / n) && seen.insert(n).second) todo.push_back(n);
+      }
+    }
+    return modules;
+  };
+  for (const char* cmd : {"sample", "probe", "biaxial", "stairs", "yield", "calibrate", "drive",
+                          "fem", "report"}) {
+    const std::string file = std::string("app/cmd_") + cmd + ".cpp";
+    ASSERT_TRUE(fs::exists(src / file)) << file;
+    const auto code = subcommand_code(cmd);
+    auto listed = [&](const std::string& m) {
+      return std::find(code.begin(), code.end(), m) != code.end();
+    };
+    EXPECT_TRUE(listed("common") && listed("app") && listed("app/cmd_" + std::string(cmd))) << cmd;
+    for (const auto& m : reached_modules(file)) EXPECT_TRUE(listed(m)) << cmd << " reaches " << m;
+    for (const auto& m : code) EXPECT_NO_THROW(code_fingerprint(m)) << cmd << ": " << m;
+  }
+  EXPECT_EQ(subcommand_code("report").back(), "report");  // make_report.py
+  // What is not in the table runs, as far as anyone knows, everything.
+  EXPECT_EQ(subcommand_code("no-such-command").size(), code_modules().size());
 }
 
 TEST(Pipeline, DirectoryDigestSeesContentNotBookkeeping) {
