@@ -61,8 +61,10 @@ struct PolygonA {
 // contact, so the first pass (distances only) saves the copy in the common case.
 enum class ClipResult { kUnchanged, kEmpty, kClipped };
 
+// (Inlined by force: the hot loop and the reference both instantiate it, and a call per
+// clip costs ~5 % of a DEM step.)
 template <class Polygon>
-ClipResult clip(const Polygon& in, double q0x, double q0y, double ex, double ey,
+[[gnu::always_inline]] inline ClipResult clip(const Polygon& in, double q0x, double q0y, double ex, double ey,
                 TaggedPolygon& out) {
   const int n = in.size();
   double d[kCapacity];
@@ -121,6 +123,8 @@ PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n) {
     const double dx = v[k].x() - r.cx, dy = v[k].y() - r.cy;
     r.r2 = std::max(r.r2, dx * dx + dy * dy);
   }
+  r.r = std::sqrt(r.r2);
+  r.magnitude = std::max({std::abs(r.lo_x), std::abs(r.hi_x), std::abs(r.lo_y), std::abs(r.hi_y)});
   return r;
 }
 
@@ -159,87 +163,15 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
 
 namespace {
 
-ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
-                                  const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
-                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge) {
-  if (n_polygon) *n_polygon = 0;
-  const int hint = separating_edge ? *separating_edge : -1;
-  if (separating_edge) *separating_edge = -1;
+// The area pass over the intersection polygon p, shared by the fast path and the full clip:
+// area, centroid, crossings and contact line, or no contact.
+[[gnu::always_inline]] inline ConvexOverlap area_pass(const TaggedPolygon& p, const Eigen::Vector2d* a, int na,
+                        const PolygonBounds& ba, const Eigen::Vector2d* b, int nb,
+                        const PolygonBounds& bb, Eigen::Vector2d* polygon, int* n_polygon) {
   ConvexOverlap result;
-
-  // Bounding boxes: the cheap rejection of most broad-phase candidates (the Verlet skin
-  // makes many of them non-overlapping).
   const double alx = ba.lo_x, ahx = ba.hi_x, aly = ba.lo_y, ahy = ba.hi_y;
   const double blx = bb.lo_x, bhx = bb.hi_x, bly = bb.lo_y, bhy = bb.hi_y;
-  const double acx = ba.cx, acy = ba.cy;
-  // Where a contact without area is reported: between the two vertex averages.
   const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
-  if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
-    result.centroid = no_contact_point;
-    return result;
-  }
-  // The hint: if every vertex of a lies outside b's edge `hint` by more than any rounding of
-  // the clipping below could move a point (a margin of 2^9 ulps of the coordinates times
-  // the edge length), the full algorithm would end empty at that edge (or earlier), so the
-  // answer is known.
-  if (hint >= 0 && hint < nb) {
-    const Eigen::Vector2d& q0 = b[hint];
-    const Eigen::Vector2d& q1 = b[hint + 1 == nb ? 0 : hint + 1];
-    const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
-    const double magnitude = std::max({std::abs(alx), std::abs(ahx), std::abs(aly), std::abs(ahy)});
-    const double margin = 512.0 * DBL_EPSILON * magnitude * (std::abs(ex) + std::abs(ey));
-    double d_max = -std::numeric_limits<double>::infinity();
-    for (int k = 0; k < na; ++k)
-      d_max = std::max(d_max, ex * (a[k].y() - q0.y()) - ey * (a[k].x() - q0.x()));
-    if (d_max < -margin) {
-      *separating_edge = hint;
-      result.centroid = no_contact_point;
-      return result;
-    }
-  }
-  TaggedPolygon buf[2];
-  TaggedPolygon* cur = &buf[0];
-  TaggedPolygon* nxt = &buf[1];
-  // Until the first real cut the running polygon is a itself, read in place.
-  bool cur_is_a = true;
-
-  // Clip a successively by the half-planes of b's edges, ping-ponging two stack buffers.
-  // A circle around a (centre: vertex average, radius: largest vertex distance) decides
-  // most edges of b with one distance: an edge line farther than the radius from the
-  // centre on the inner side cannot cut a (nor anything clipped from a); on the outer side
-  // it separates the polygons. Only the 1–3 edges of b that face a are clipped for real.
-  const double ar2 = ba.r2;
-  for (int k = 0; k < nb; ++k) {
-    const Eigen::Vector2d& q0 = b[k];
-    const Eigen::Vector2d& q1 = b[k + 1 == nb ? 0 : k + 1];
-    const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
-    const double dc = ex * (acy - q0.y()) - ey * (acx - q0.x());
-    if (dc * dc >= ar2 * (ex * ex + ey * ey)) {
-      if (dc > 0.0) continue;  // the whole circle is inside this edge's half-plane
-      cur->n = 0;              // the whole circle is outside: separated
-      cur_is_a = false;
-      if (separating_edge) *separating_edge = k;
-      break;
-    }
-    const ClipResult r = cur_is_a ? clip(PolygonA{a, na}, q0.x(), q0.y(), ex, ey, *nxt)
-                                  : clip(*cur, q0.x(), q0.y(), ex, ey, *nxt);
-    if (r == ClipResult::kEmpty) {
-      // Edge k separates a itself only if nothing was cut off a before it.
-      if (separating_edge && cur_is_a) *separating_edge = k;
-      cur->n = 0;
-      cur_is_a = false;
-      break;
-    }
-    if (r == ClipResult::kClipped) {
-      std::swap(cur, nxt);
-      cur_is_a = false;
-    }
-  }
-  if (cur_is_a) {  // a lies inside b: the overlap is a
-    for (int k = 0; k < na; ++k) cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->on_a[k] = 1;
-    cur->n = na;
-  }
-  const TaggedPolygon& p = *cur;
   if (p.n < 3) {
     result.centroid = no_contact_point;
     return result;
@@ -251,7 +183,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // carries no area; an edge shorter than the noise has a meaningless tag.
   const double size = std::max(std::min(ahx, bhx) - std::max(alx, blx),
                                std::min(ahy, bhy) - std::max(aly, bly));
-  const double magnitude = std::max({std::abs(alx), std::abs(ahx), std::abs(aly), std::abs(ahy), size});
+  const double magnitude = std::max(ba.magnitude, size);  // (max |coordinate| of a's box)
   const double noise = 8.0 * DBL_EPSILON * magnitude;
 
   // One pass over the edges: area and first moment (relative to vertex 0: no cancellation
@@ -310,6 +242,118 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   return result;
 }
 
+ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
+                                  const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
+                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge) {
+  if (n_polygon) *n_polygon = 0;
+  const int hint = separating_edge ? *separating_edge : -1;
+  if (separating_edge) *separating_edge = -1;
+  ConvexOverlap result;
+
+  // Bounding boxes: the cheap rejection of most broad-phase candidates (the Verlet skin
+  // makes many of them non-overlapping).
+  const double alx = ba.lo_x, ahx = ba.hi_x, aly = ba.lo_y, ahy = ba.hi_y;
+  const double blx = bb.lo_x, bhx = bb.hi_x, bly = bb.lo_y, bhy = bb.hi_y;
+  const double acx = ba.cx, acy = ba.cy;
+  // Where a contact without area is reported: between the two vertex averages.
+  const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
+  if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
+    result.centroid = no_contact_point;
+    return result;
+  }
+  // The hint: if every vertex of a lies outside b's edge `hint` by more than any rounding of
+  // the clipping below could move a point (a margin of 2^9 ulps of the coordinates times
+  // the edge length), the full algorithm would end empty at that edge (or earlier), so the
+  // answer is known.
+  if (hint >= 0 && hint < nb) {
+    const Eigen::Vector2d& q0 = b[hint];
+    const Eigen::Vector2d& q1 = b[hint + 1 == nb ? 0 : hint + 1];
+    const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
+    const double magnitude = std::max(ba.magnitude, bb.magnitude);
+    const double margin = 512.0 * DBL_EPSILON * magnitude * (std::abs(ex) + std::abs(ey));
+    double d_max = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < na; ++k)
+      d_max = std::max(d_max, ex * (a[k].y() - q0.y()) - ey * (a[k].x() - q0.x()));
+    if (d_max < -margin) {
+      *separating_edge = hint;
+      result.centroid = no_contact_point;
+      return result;
+    }
+  }
+  TaggedPolygon buf[2];
+  TaggedPolygon* cur = &buf[0];
+  TaggedPolygon* nxt = &buf[1];
+  // Until the first real cut the running polygon is a itself, read in place.
+  bool cur_is_a = true;
+
+  // Clip a successively by the half-planes of b's edges, ping-ponging two stack buffers.
+  // A circle around a (centre: vertex average, radius: largest vertex distance) decides
+  // most edges of b with one distance: an edge line farther than the radius from the
+  // centre on the inner side cannot cut a (nor anything clipped from a: the clip would copy
+  // the running polygon unchanged); on the outer side it separates the polygons (the clip
+  // would end empty). Only the 1–3 edges of b that face a are clipped for real. The radius
+  // is widened by 2^10 ulps of the coordinates, far more than the rounding of the distances
+  // in clip() and of the running polygon's vertices (which lie on a's hull up to a few
+  // ulps), so a skipped clip is one whose every computed distance has the decided sign:
+  // the result has the bits of the full clip (convex_overlap_full_clip; tested).
+  const double r_safe = ba.r * (1.0 + 64.0 * DBL_EPSILON) +
+                        1024.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+  const double ar2 = r_safe * r_safe;
+  for (int k = 0; k < nb; ++k) {
+    const Eigen::Vector2d& q0 = b[k];
+    const Eigen::Vector2d& q1 = b[k + 1 == nb ? 0 : k + 1];
+    const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
+    const double dc = ex * (acy - q0.y()) - ey * (acx - q0.x());
+    if (dc * dc >= ar2 * (ex * ex + ey * ey)) {
+      if (dc > 0.0) continue;  // the whole circle is inside this edge's half-plane
+      cur->n = 0;              // the whole circle is outside: separated
+      cur_is_a = false;
+      if (separating_edge) *separating_edge = k;
+      break;
+    }
+    const ClipResult r = cur_is_a ? clip(PolygonA{a, na}, q0.x(), q0.y(), ex, ey, *nxt)
+                                  : clip(*cur, q0.x(), q0.y(), ex, ey, *nxt);
+    if (r == ClipResult::kEmpty) {
+      // Edge k separates a itself only if nothing was cut off a before it.
+      if (separating_edge && cur_is_a) *separating_edge = k;
+      cur->n = 0;
+      cur_is_a = false;
+      break;
+    }
+    if (r == ClipResult::kClipped) {
+      std::swap(cur, nxt);
+      cur_is_a = false;
+    }
+  }
+  if (cur_is_a) {  // a lies inside b: the overlap is a
+    for (int k = 0; k < na; ++k) cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->on_a[k] = 1;
+    cur->n = na;
+  }
+  return area_pass(*cur, a, na, ba, b, nb, bb, polygon, n_polygon);
+}
+
 }  // namespace
+
+ConvexOverlap convex_overlap_full_clip(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b,
+                                       int nb, Eigen::Vector2d* polygon, int* n_polygon) {
+  check_vertex_counts(na, nb);
+  if (n_polygon) *n_polygon = 0;
+  const PolygonBounds ba = polygon_bounds(a, na), bb = polygon_bounds(b, nb);
+  TaggedPolygon buf[2];
+  TaggedPolygon* cur = &buf[0];
+  TaggedPolygon* nxt = &buf[1];
+  for (int k = 0; k < na; ++k) cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->on_a[k] = 1;
+  cur->n = na;
+  bool empty = false;
+  for (int k = 0; k < nb && !empty; ++k) {
+    const Eigen::Vector2d& q0 = b[k];
+    const Eigen::Vector2d& q1 = b[k + 1 == nb ? 0 : k + 1];
+    const ClipResult r = clip(*cur, q0.x(), q0.y(), q1.x() - q0.x(), q1.y() - q0.y(), *nxt);
+    if (r == ClipResult::kEmpty) empty = true;
+    if (r == ClipResult::kClipped) std::swap(cur, nxt);
+  }
+  if (empty) cur->n = 0;
+  return area_pass(*cur, a, na, ba, b, nb, bb, polygon, n_polygon);
+}
 
 }  // namespace soilprobe::dem

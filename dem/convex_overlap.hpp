@@ -48,10 +48,13 @@
 // edge of the running polygon tagged by the polygon it came from: O(na * nb) with a tiny
 // constant, an early exit on separation, fixed-size stack buffers, no allocation. A
 // bounding-box test rejects most non-touching candidates, and a circle around a decides
-// most of b's edges with one distance (only the 1–3 edges facing a are clipped for real).
-// For the 4–8-vertex polygons of the DEM this is as fast as the O(na + nb) edge-chasing
-// algorithm of O'Rourke and has none of its degenerate-case logic. ~85 ns per realistic
-// contact (docs/dem-geometry.md). Thread-safe (no shared state).
+// most of b's edges with one distance and a rounding-safe margin (only the 1–3 edges facing
+// a are clipped for real; the skipped clips would have copied the running polygon
+// unchanged, so the bits are those of the full clip, convex_overlap_full_clip). The clip and
+// the area pass are branch-free: in a DEM step the branch predictor cannot learn the
+// inside/outside patterns of thousands of different contacts. For the 4–8-vertex polygons
+// of the DEM this is as fast as the O(na + nb) edge-chasing algorithm of O'Rourke and has
+// none of its degenerate-case logic (docs/dem-geometry.md). Thread-safe (no shared state).
 #pragma once
 
 #include <Eigen/Core>
@@ -91,6 +94,8 @@ struct PolygonBounds {
   double lo_x = 0.0, lo_y = 0.0, hi_x = 0.0, hi_y = 0.0;  ///< bounding box [m]
   double cx = 0.0, cy = 0.0;                               ///< vertex average [m]
   double r2 = 0.0;  ///< max squared distance of a vertex from (cx, cy) [m^2]
+  double r = 0.0;   ///< sqrt(r2) [m]
+  double magnitude = 0.0;  ///< max |coordinate| of the box (the scale of rounding) [m]
 };
 
 /// The bounds of a placed polygon (n >= 1 vertices).
@@ -122,5 +127,14 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBoun
 /// (capacity kMaxOverlapVertices) and its vertex count to *n_polygon (0 when empty).
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
                              Eigen::Vector2d* polygon, int* n_polygon);
+
+/// The reference the fast paths are tested against: the plain Sutherland–Hodgman clip of a
+/// by every edge of b in order, with the branchy clip and area pass as first written, and
+/// none of the shortcuts (bounding boxes, hint, bounding circle, branch-free passes).
+/// convex_overlap gives the same bits for every input (the shortcuts only skip clips that
+/// would copy the running polygon unchanged or end it empty). Slower; for tests.
+ConvexOverlap convex_overlap_full_clip(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b,
+                                       int nb, Eigen::Vector2d* polygon = nullptr,
+                                       int* n_polygon = nullptr);
 
 }  // namespace soilprobe::dem

@@ -155,9 +155,12 @@ PolygonShape make_polygon_shape(const std::vector<Eigen::Vector2d>& world_vertic
 
 void place_vertices(const PolygonShape& shape, const Eigen::Vector2d& x, double phi,
                     Eigen::Vector2d* out) {
+  place_vertices(shape.vertices.data(), shape.size(), x, phi, out);
+}
+
+void place_vertices(const Eigen::Vector2d* v, int n, const Eigen::Vector2d& x, double phi,
+                    Eigen::Vector2d* out) {
   const double c = std::cos(phi), s = std::sin(phi);
-  const int n = shape.size();
-  const Eigen::Vector2d* v = shape.vertices.data();
   for (int k = 0; k < n; ++k) {
     out[k] = Eigen::Vector2d(x.x() + c * v[k].x() - s * v[k].y(), x.y() + s * v[k].x() + c * v[k].y());
   }

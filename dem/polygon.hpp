@@ -55,6 +55,10 @@ PolygonShape make_polygon_shape(const std::vector<Eigen::Vector2d>& world_vertic
 /// `out` must hold shape.size() vectors. No allocation; cos/sin are evaluated once.
 void place_vertices(const PolygonShape& shape, const Eigen::Vector2d& x, double phi,
                     Eigen::Vector2d* out);
+/// The same for n body-frame vertices `body` (e.g. kept in one flat array); bit for bit
+/// what the shape version gives for the same vertices.
+void place_vertices(const Eigen::Vector2d* body, int n, const Eigen::Vector2d& x, double phi,
+                    Eigen::Vector2d* out);
 
 /// Signed area of a polygon (positive for counter-clockwise vertices), shoelace formula
 /// evaluated relative to the first vertex to avoid cancellation far from the origin.

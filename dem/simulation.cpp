@@ -100,6 +100,7 @@ void Simulation::init_derived() {
   inertia_.resize(n);
   radius_.resize(n);
   bound_.resize(n);
+  area_.resize(n);
   vertex_offset_.assign(n + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
     const PolygonShape& s = shapes_[k];
@@ -111,6 +112,7 @@ void Simulation::init_derived() {
     inertia_[k] = params_.rho * s.polar_moment;
     radius_[k] = s.equivalent_radius;
     bound_[k] = s.bounding_radius;
+    area_[k] = s.area;
     vertex_offset_[k + 1] = vertex_offset_[k] + s.size();
   }
   kappa_ = 0.0;
@@ -118,6 +120,10 @@ void Simulation::init_derived() {
     kappa_ = std::max(kappa_, mass_[k] * bound_[k] * bound_[k] / inertia_[k]);
   check_damping_stability("Simulation");
   world_vertices_.resize(static_cast<std::size_t>(vertex_offset_[n]));
+  body_vertices_.resize(static_cast<std::size_t>(vertex_offset_[n]));
+  for (std::size_t k = 0; k < n; ++k)
+    std::copy(shapes_[k].vertices.begin(), shapes_[k].vertices.end(),
+              body_vertices_.begin() + vertex_offset_[k]);
   positions_.resize(n);
   bounds_.resize(n);
   particle_wall_reaction_.assign(n, {0, 0, 0, 0});
@@ -283,14 +289,15 @@ double Simulation::demanded_stress(Axis axis) const {
 
 std::vector<ContactRecord> Simulation::contacts() const {
   std::vector<ContactRecord> out;
-  for (const Slot& s : slots_) {
+  for (std::size_t k = 0; k < slots_.size(); ++k) {
+    const SlotRecord& s = slot_record_[k];
     if (!s.active) continue;
     ContactRecord r;
-    r.i = s.i;
-    r.j = s.j;
+    r.i = slots_[k].i;
+    r.j = slots_[k].j;
     r.point = s.point;
     r.normal = s.normal;
-    r.force_on_j = s.force_on_j;
+    r.force_on_j = slot_force_[k].force_on_j;
     r.area = s.area;
     r.normal_elastic = s.fn;
     r.tangential_elastic = s.ft;
@@ -302,7 +309,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
 
 int Simulation::contact_count() const {
   int c = 0;
-  for (const Slot& s : slots_) c += s.active;
+  for (const SlotRecord& s : slot_record_) c += s.active;
   return c;
 }
 
@@ -314,7 +321,7 @@ double Simulation::solid_area() const {
 
 double Simulation::overlap_area() const {
   double a = 0;
-  for (const Slot& s : slots_)
+  for (const SlotRecord& s : slot_record_)
     if (s.active) a += s.area;
   return a;
 }
@@ -355,9 +362,9 @@ EquilibriumMeasures Simulation::equilibrium() const {
     ++free_particles;
   }
   if (free_particles > 0) m.mean_unbalanced_force /= free_particles;
-  for (const Slot& s : slots_) {
-    if (!s.active) continue;
-    const double f2 = s.force_on_j.squaredNorm();
+  for (std::size_t k = 0; k < slots_.size(); ++k) {
+    if (!slot_record_[k].active) continue;
+    const double f2 = slot_force_[k].force_on_j.squaredNorm();
     m.mean_contact_force += std::sqrt(f2);
     m.elastic_energy_scale += f2 / (2.0 * params_.k_n);
     ++m.contacts;
@@ -444,12 +451,16 @@ void Simulation::rebuild_contacts() {
     }
   }
   slots_.swap(next);
+  slot_force_.assign(slots_.size(), SlotForce{});
+  slot_record_.assign(slots_.size(), SlotRecord{});
   update_pair_constants();
 
   // Adjacency (CSR): the slots of every particle in increasing slot order, so that each
-  // particle sums its contact forces in one fixed order.
+  // particle sums its contact forces in one fixed order: first the slots where it is j
+  // (their i is smaller), then those where it is i.
   const std::size_t n = shapes_.size();
   adjacency_offset_.assign(n + 1, 0);
+  adjacency_split_.assign(n, 0);
   for (const Slot& s : slots_) {
     ++adjacency_offset_[static_cast<std::size_t>(s.i) + 1];
     ++adjacency_offset_[static_cast<std::size_t>(s.j) + 1];
@@ -458,10 +469,19 @@ void Simulation::rebuild_contacts() {
   adjacency_.resize(2 * slots_.size());
   std::vector<int> fill(adjacency_offset_.begin(), adjacency_offset_.end() - 1);
   for (std::size_t s = 0; s < slots_.size(); ++s) {
-    adjacency_[static_cast<std::size_t>(fill[static_cast<std::size_t>(slots_[s].i)]++)] =
-        static_cast<int>(2 * s);
-    adjacency_[static_cast<std::size_t>(fill[static_cast<std::size_t>(slots_[s].j)]++)] =
-        static_cast<int>(2 * s + 1);
+    const std::size_t i = static_cast<std::size_t>(slots_[s].i);
+    const std::size_t j = static_cast<std::size_t>(slots_[s].j);
+    adjacency_[static_cast<std::size_t>(fill[i]++)] = static_cast<int>(s);
+    adjacency_[static_cast<std::size_t>(fill[j]++)] = static_cast<int>(s);
+  }
+  // The split: the first slot of k whose i is k.
+  for (std::size_t k = 0; k < n; ++k) {
+    int a = adjacency_offset_[k];
+    while (a < adjacency_offset_[k + 1] &&
+           slots_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])].i !=
+               static_cast<int>(k))
+      ++a;
+    adjacency_split_[k] = a;
   }
 }
 
@@ -509,9 +529,11 @@ void Simulation::step_phases(StepFlags& flags) {
 #pragma omp for schedule(static)
   for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
-    Eigen::Vector2d* v = &world_vertices_[static_cast<std::size_t>(vertex_offset_[k])];
-    place_vertices(shapes_[k], positions_[k], r0[3 * k + 2], v);
-    bounds_[k] = polygon_bounds(v, shapes_[k].size());
+    const std::size_t o = static_cast<std::size_t>(vertex_offset_[k]);
+    const int nv = vertex_offset_[k + 1] - vertex_offset_[k];
+    Eigen::Vector2d* v = &world_vertices_[o];
+    place_vertices(&body_vertices_[o], nv, positions_[k], r0[3 * k + 2], v);
+    bounds_[k] = polygon_bounds(v, nv);
   }
 
   // 4. Every candidate pair into its own slot.
@@ -520,21 +542,26 @@ void Simulation::step_phases(StepFlags& flags) {
 #pragma omp for schedule(static)
   for (std::ptrdiff_t s = 0; s < ns; ++s) {
     Slot& sl = slots_[static_cast<std::size_t>(s)];
+    SlotForce& sf = slot_force_[static_cast<std::size_t>(s)];
+    SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
     const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
     const Eigen::Vector2d d = positions_[j] - positions_[i];
     const double reach = bound_[i] + bound_[j];
-    sl.active = false;
     if (d.squaredNorm() >= reach * reach) {
       sl.xi = 0.0;
+      sf = SlotForce{};
+      rec.active = false;
       continue;
     }
     const ConvexOverlap ov =
         convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
-                       shapes_[i].size(), bounds_[i],
+                       vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
                        &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
-                       shapes_[j].size(), bounds_[j], &sl.separating_edge);
+                       vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &sl.separating_edge);
     if (!(ov.area > 0.0)) {
       sl.xi = 0.0;
+      sf = SlotForce{};
+      rec.active = false;
       continue;
     }
     ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
@@ -545,18 +572,18 @@ void Simulation::step_phases(StepFlags& flags) {
     const ContactBody bj{positions_[j], {r1[3 * j] * inv_dt, r1[3 * j + 1] * inv_dt},
                          r1[3 * j + 2] * inv_dt};
     const ContactForce f = law_.evaluate(g, bi, bj, sl.pair, dt, &sl.xi);
-    sl.active = true;
-    sl.area = ov.area;
-    sl.point = ov.centroid;
-    sl.normal = f.normal;
-    sl.force_on_j = f.force_on_j;
-    sl.torque_i = f.torque_on_i;
-    sl.torque_j = f.torque_on_j;
-    sl.fn = f.normal_elastic;
-    sl.ft = f.tangential_elastic;
-    sl.sliding = f.sliding;
-    sl.too_deep = ov.area > max_frac * std::min(shapes_[i].area, shapes_[j].area);
-    if (sl.too_deep) flags.too_deep.store(true, std::memory_order_relaxed);
+    sf.force_on_j = f.force_on_j;
+    sf.torque_i = f.torque_on_i;
+    sf.torque_j = f.torque_on_j;
+    rec.active = true;
+    rec.area = ov.area;
+    rec.point = ov.centroid;
+    rec.normal = f.normal;
+    rec.fn = f.normal_elastic;
+    rec.ft = f.tangential_elastic;
+    rec.sliding = f.sliding;
+    rec.too_deep = ov.area > max_frac * std::min(area_[i], area_[j]);
+    if (rec.too_deep) flags.too_deep.store(true, std::memory_order_relaxed);
   }
   // (implicit barrier: every thread sees the same flag; a too-deep overlap ends the step
   // before anything is corrected.)
@@ -579,17 +606,18 @@ void Simulation::step_phases(StepFlags& flags) {
     const std::size_t k = static_cast<std::size_t>(kk);
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
     double torque = 0.0;
-    for (int a = adjacency_offset_[k]; a < adjacency_offset_[k + 1]; ++a) {
-      const int code = adjacency_[static_cast<std::size_t>(a)];
-      const Slot& sl = slots_[static_cast<std::size_t>(code >> 1)];
-      if (!sl.active) continue;
-      if (code & 1) {  // k is j of the pair
-        f += sl.force_on_j;
-        torque += sl.torque_j;
-      } else {
-        f -= sl.force_on_j;
-        torque += sl.torque_i;
-      }
+    // In slot order: the slots where k is j, then those where k is i. An inactive slot's
+    // force is +0 (see SlotForce).
+    const int split = adjacency_split_[k];
+    for (int a = adjacency_offset_[k]; a < split; ++a) {
+      const SlotForce& sf = slot_force_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])];
+      f += sf.force_on_j;
+      torque += sf.torque_j;
+    }
+    for (int a = split; a < adjacency_offset_[k + 1]; ++a) {
+      const SlotForce& sf = slot_force_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])];
+      f -= sf.force_on_j;
+      torque += sf.torque_i;
     }
     const Eigen::Vector2d x = positions_[k];
     const Eigen::Vector2d v(r1[3 * k] * inv_dt, r1[3 * k + 1] * inv_dt);
@@ -602,7 +630,7 @@ void Simulation::step_phases(StepFlags& flags) {
       if (x.x() - rb < wall_pos[kLeftWall] || x.x() + rb > wall_pos[kRightWall] ||
           x.y() - rb < wall_pos[kBottomWall] || x.y() + rb > wall_pos[kTopWall]) {
         const Eigen::Vector2d* vert = &world_vertices_[static_cast<std::size_t>(vertex_offset_[k])];
-        for (int q = 0; q < shapes_[k].size(); ++q) {
+        for (int q = 0, nv = vertex_offset_[k + 1] - vertex_offset_[k]; q < nv; ++q) {
           const Eigen::Vector2d arm = vert[q] - x;
           const Eigen::Vector2d vq = v + spin(omega, arm);
           for (int w = 0; w < 4; ++w) {
@@ -674,16 +702,19 @@ void Simulation::advance_walls(const std::array<double, 4>& wall_pos) {
 
 void Simulation::report_deep_overlap() const {
   const double max_frac = params_.max_overlap_fraction;
-  for (const Slot& sl : slots_)
-    if (sl.active && sl.too_deep)
+  for (std::size_t k = 0; k < slots_.size(); ++k) {
+    const Slot& sl = slots_[k];
+    const SlotRecord& rec = slot_record_[k];
+    if (rec.active && rec.too_deep)
       throw ComputationError(
           "unstable time step: the overlap of polygons " + std::to_string(sl.i) + " and " +
           std::to_string(sl.j) + " is " +
-          num(sl.area / std::min(shapes_[static_cast<std::size_t>(sl.i)].area,
-                                 shapes_[static_cast<std::size_t>(sl.j)].area)) +
+          num(rec.area / std::min(shapes_[static_cast<std::size_t>(sl.i)].area,
+                                  shapes_[static_cast<std::size_t>(sl.j)].area)) +
           " of the smaller polygon's area (limit max_overlap_fraction = " + num(max_frac) +
           ") at t = " + num(time_) + " s, step " + std::to_string(step_) +
           "; reduce dt_ratio or the loading rate");
+  }
   throw ComputationError("unstable time step: an overlap beyond max_overlap_fraction");
 }
 

@@ -203,22 +203,33 @@ class Simulation {
   double largest_stable_dt_ratio() const { return params_.largest_stable_dt_ratio(kappa_); }
 
  private:
-  // One candidate pair of the broad phase: its spring (history) and the result of the last
-  // force evaluation. Each slot is written by exactly one thread per step.
+  // One candidate pair of the broad phase, split by who reads what (the slot arrays are the
+  // largest of the step, ~3.5 pairs per particle, and the gather of phase 5 reads them in
+  // adjacency order). Each slot is written by exactly one thread per step.
+  // The part the pair evaluation reads and writes: the spring (the contact's history), the
+  // pair's constants and the narrow-phase hint (40 B).
   struct Slot {
     int i = 0, j = 0;
     double xi = 0.0;           // elastic tangential displacement (the contact's history)
     PairConstants pair;        // 1/L_c and the effective mass, set when the slot is made
     int separating_edge = -1;  // narrow-phase hint: the edge of j that last separated i
+  };
+  // What the gather reads (32 B): exactly zero when the pair is not in contact, so that the
+  // gather adds it unconditionally (a sum that starts at +0 is never -0, and adding +0 leaves
+  // it unchanged: the same bits as skipping).
+  struct SlotForce {
+    Eigen::Vector2d force_on_j = Eigen::Vector2d::Zero();
+    double torque_i = 0.0, torque_j = 0.0;
+  };
+  // The rest of the result of the last evaluation, for the observers only.
+  struct SlotRecord {
     bool active = false;       // overlapping in the last evaluation
     bool sliding = false;
     bool too_deep = false;     // overlap beyond max_overlap_fraction
     double area = 0.0;
     double fn = 0.0, ft = 0.0;
-    double torque_i = 0.0, torque_j = 0.0;
     Eigen::Vector2d point = Eigen::Vector2d::Zero();
     Eigen::Vector2d normal = Eigen::Vector2d::Zero();
-    Eigen::Vector2d force_on_j = Eigen::Vector2d::Zero();
   };
 
   // What the threads of one step report (the step throws after its parallel region).
@@ -238,10 +249,11 @@ class Simulation {
   DemParameters params_;
   ContactLaw law_;
   std::vector<PolygonShape> shapes_;
-  std::vector<double> mass_, inertia_, radius_, bound_;
+  std::vector<double> mass_, inertia_, radius_, bound_, area_;
   double kappa_ = 0.0;  // max m r_b^2 / I over the shapes
   void check_damping_stability(const std::string& where) const;
-  std::vector<int> vertex_offset_;  // CSR into world_vertices_
+  std::vector<int> vertex_offset_;  // CSR into body_vertices_ and world_vertices_
+  std::vector<Eigen::Vector2d> body_vertices_;   // the shapes' vertices, one flat array
   std::vector<Eigen::Vector2d> world_vertices_;
   GearState particles_;
   GearState walls_;
@@ -260,8 +272,14 @@ class Simulation {
   std::vector<PolygonBounds> bounds_;       // of the placed polygons (narrow phase input)
   Eigen::Vector2d x_cm_ = Eigen::Vector2d::Zero();  // centre of mass at the predicted state
   std::vector<Slot> slots_;                 // one per candidate pair, sorted (i, j)
-  std::vector<int> adjacency_offset_;       // CSR: slots of particle k ...
-  std::vector<int> adjacency_;              // ... as slot index * 2 + (k is j ? 1 : 0)
+  std::vector<SlotForce> slot_force_;       // parallel to slots_
+  std::vector<SlotRecord> slot_record_;     // parallel to slots_
+  // CSR: the slots of particle k in increasing slot order, adjacency_[offset[k] ..
+  // split[k]) those where k is j, then [split[k] .. offset[k+1]) those where k is i (the
+  // slots are sorted by i, so every (i < k, k) slot comes before every (k, j) slot).
+  std::vector<int> adjacency_offset_;
+  std::vector<int> adjacency_split_;
+  std::vector<int> adjacency_;
   std::vector<std::array<double, 4>> particle_wall_reaction_;
   std::array<double, 4> wall_reaction_total_{};
   std::vector<Eigen::Vector3d> net_force_;  // fx, fy, torque of the last evaluation

@@ -343,3 +343,119 @@ TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) 
   EXPECT_GT(misses, 300);
   EXPECT_GT(separated_by_hint, 300);  // the fast path is exercised
 }
+
+// The shortcuts of the fast path (bounding boxes, separating-edge hint, the bounding circle
+// that skips the clips by edges of b that cannot cut a) must give exactly the bits of the
+// plain Sutherland–Hodgman clip of a by every edge of b (convex_overlap_full_clip): random
+// pairs, shared-edge neighbours at rounding-size gaps, Voronoi neighbours as in the DEM,
+// edge lines through a's farthest vertex (where the circle test is decided by rounding),
+// containment, identical polygons, shared vertices, and all of it far from the origin.
+TEST(ConvexOverlap, SkippedClipsGiveTheBitsOfTheFullClip) {
+  Random rng(20261214);
+  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
+    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
+           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
+  };
+  const auto cells = periodic_voronoi_cells(8, 8, 1.0, 5);
+  std::vector<PolygonShape> shapes;
+  std::vector<V> centres(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) shapes.push_back(make_polygon_shape(cells[k], &centres[k]));
+  int overlapping = 0, kinds[7] = {0, 0, 0, 0, 0, 0, 0};
+  for (int trial = 0; trial < 12000; ++trial) {
+    const int kind = trial % 7;
+    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
+    const V shift(offset * rng.uniform(0.5, 1.0), -offset * rng.uniform(0.5, 1.0));
+    const int na = 3 + static_cast<int>(rng.below(10));
+    std::vector<V> a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+    std::vector<V> b;
+    switch (kind) {
+      case 0: {  // random pair
+        const int nb = 3 + static_cast<int>(rng.below(10));
+        b = random_convex_polygon(rng, nb, shift + V(rng.uniform(-1.8, 1.8), rng.uniform(-1.8, 1.8)),
+                                  rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+        break;
+      }
+      case 1: {  // neighbour across an edge of a, at a gap or overlap of rounding size
+        const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
+        const V e = a[static_cast<std::size_t>((k + 1) % na)] - a[static_cast<std::size_t>(k)];
+        const V out = V(e.y(), -e.x()).normalized();
+        b = {a[static_cast<std::size_t>((k + 1) % na)], a[static_cast<std::size_t>(k)],
+             a[static_cast<std::size_t>(k)] + out * rng.uniform(0.2, 0.6) + e * rng.uniform(0.0, 1.0)};
+        const double gap = rng.uniform(-1e-13, 1e-13) * (1.0 + offset);
+        for (auto& v : b) v += out * gap;
+        break;
+      }
+      case 2: {  // Voronoi neighbours pushed into each other, as in a dense packing
+        const std::size_t i = rng.below(cells.size());
+        std::size_t j = rng.below(cells.size());
+        for (int tries = 0; tries < 50 && (j == i || (centres[i] - centres[j]).norm() > 1.5); ++tries)
+          j = rng.below(cells.size());
+        const V d = (centres[j] - centres[i]).normalized() * rng.uniform(0.0, 0.03);
+        a.assign(static_cast<std::size_t>(shapes[i].size()), V::Zero());
+        b.assign(static_cast<std::size_t>(shapes[j].size()), V::Zero());
+        const double rot = trial % 2 ? 0.0 : rng.uniform(-0.05, 0.05);
+        place_vertices(shapes[i], centres[i] + shift, rot, a.data());
+        place_vertices(shapes[j], centres[j] - d + shift, trial % 2 ? 0.0 : rng.uniform(-0.05, 0.05), b.data());
+        break;
+      }
+      case 3: {  // an edge of b on the tangent to a's bounding circle at its farthest vertex
+        const PolygonBounds ba = polygon_bounds(a.data(), na);
+        const V c(ba.cx, ba.cy);
+        std::size_t far = 0;
+        for (std::size_t q = 0; q < a.size(); ++q)
+          if ((a[q] - c).squaredNorm() > (a[far] - c).squaredNorm()) far = q;
+        const V u = (a[far] - c).normalized();
+        const V t(-u.y(), u.x());
+        const V p = a[far] + u * rng.uniform(-1e-15, 1e-15) * (1.0 + offset);
+        // b lies on the far side of the tangent (counter-clockwise: p - t, p + t, apex).
+        b = {p + t * rng.uniform(0.1, 1.0), p - t * rng.uniform(0.1, 1.0), p + u * rng.uniform(0.2, 1.0)};
+        if (rng.below(2)) {  // or on a's side, reaching over a
+          b = {p - t * 2.0, p + t * 2.0, p - u * rng.uniform(0.5, 3.0)};
+        }
+        break;
+      }
+      case 4: {  // a inside b, or b inside a, or identical
+        const double s = rng.below(3) == 0 ? 1.0 : rng.uniform(0.2, 3.0);
+        const PolygonBounds ba = polygon_bounds(a.data(), na);
+        const V c(ba.cx, ba.cy);
+        b = a;
+        for (auto& v : b) v = c + (v - c) * s;
+        break;
+      }
+      case 5: {  // sharing a vertex of a, pointing away or into a
+        const std::size_t q = rng.below(a.size());
+        const double ang = rng.uniform(0.0, 2.0 * M_PI);
+        const V u(std::cos(ang), std::sin(ang)), t(-u.y(), u.x());
+        b = {a[q], a[q] + u * 0.5 - t * rng.uniform(0.05, 0.5), a[q] + u * 0.5 + t * rng.uniform(0.05, 0.5)};
+        break;
+      }
+      default: {  // a translated copy of a (collinear edges, coincident vertices)
+        const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
+        const V e = a[static_cast<std::size_t>((k + 1) % na)] - a[static_cast<std::size_t>(k)];
+        b = a;
+        for (auto& v : b) v += e * (rng.below(2) ? 1.0 : rng.uniform(-1.0, 1.0));
+        break;
+      }
+    }
+    const int ma = static_cast<int>(a.size()), mb = static_cast<int>(b.size());
+    V full_poly[kMaxOverlapVertices], fast_poly[kMaxOverlapVertices];
+    int full_n = -1, fast_n = -1;
+    const ConvexOverlap full = convex_overlap_full_clip(a.data(), ma, b.data(), mb, full_poly, &full_n);
+    const ConvexOverlap plain = convex_overlap(a.data(), ma, b.data(), mb, fast_poly, &fast_n);
+    ASSERT_TRUE(same(full, plain)) << "trial " << trial << " kind " << kind;
+    ASSERT_EQ(full_n, fast_n) << "trial " << trial;
+    for (int q = 0; q < full_n; ++q) ASSERT_EQ(full_poly[q], fast_poly[q]) << "trial " << trial;
+    // The DEM's entry point, with no hint and with the hint it returns (as in the next step).
+    const PolygonBounds ba = polygon_bounds(a.data(), ma), bb = polygon_bounds(b.data(), mb);
+    int hint = -1;
+    ASSERT_TRUE(same(full, convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint))) << trial;
+    ASSERT_TRUE(same(full, convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint))) << trial;
+    // And with the roles swapped (b clipped by a).
+    ASSERT_TRUE(same(convex_overlap_full_clip(b.data(), mb, a.data(), ma),
+                     convex_overlap(b.data(), mb, a.data(), ma)))
+        << "swapped trial " << trial;
+    if (full.area > 0.0) ++overlapping, ++kinds[kind];
+  }
+  EXPECT_GT(overlapping, 5000);
+  for (int k = 0; k < 7; ++k) EXPECT_GT(kinds[k], 100) << "kind " << k;
+}
