@@ -27,17 +27,22 @@ class SampleCommand final : public cli::Command {
     o.add("n", n_, "number of polygons (a square lattice of n cells)", 4, 1000000);
     o.add("seed", seed_, "random seed of the Voronoi points");
     o.add("void-ratio", void_ratio_, "target void ratio of the densification", 0.01, 0.99);
+    o.add("void-ratio-measure", measure_,
+          "what the target applies to: interior (the frame without a wall layer of "
+          "--interior-margin, the bulk the RVE sees) or frame (W H, the whole frame)");
+    o.add("interior-margin", interior_margin_, "wall layer left out of the interior void ratio [ell]",
+          0.0, 1e6);
     o.add("pressure", pressure_, "confining pressure p_c [Pa]", 1.0, 1e9);
     o.add("cyclic-amplitude", amplitude_, "q_c / p_c of the densification cycles", 0.0, 0.99);
     o.add("cycles", cycles_, "largest number of densification cycles", 0, 100000);
     o.add("cycle-period", cycle_period_, "period of one cycle t0 / t_s", 10.0, 1e7);
     o.add("consolidation-friction", consolidation_friction_,
           "friction coefficient during the consolidation under gravity (-1: the model's mu); "
-          "a lower value gives a denser start for the cycles",
+          "0, the default, gives a denser start for the cycles",
           -1.0, 10.0);
     o.add("cycle-friction", cycle_friction_,
-          "friction coefficient during the densification cycles (-1: the model's mu); a lower "
-          "value densifies faster; the model's mu is restored for the final relaxation",
+          "friction coefficient during the densification cycles (-1: the model's mu); 0, the "
+          "default, densifies fastest; the model's mu is restored for the final relaxation",
           -1.0, 10.0);
     o.add("threads", threads_, "OpenMP threads of the force loop", 1, 256);
     o.flag("quick", quick_, "a small fast configuration for tests (n = 25, 2 cycles)");
@@ -66,6 +71,15 @@ class SampleCommand final : public cli::Command {
     opt.threads = threads_;
     opt.consolidation_friction = consolidation_friction_;
     opt.cycle_friction = cycle_friction_;
+    // The quick 5 x 5 sample keeps a 3 x 3 interior.
+    if (quick_) interior_margin_ = std::min(interior_margin_, 1.0);
+    opt.interior_margin = interior_margin_;
+    if (measure_ == "interior")
+      opt.target_measure = dem::VoidRatioMeasure::Interior;
+    else if (measure_ == "frame")
+      opt.target_measure = dem::VoidRatioMeasure::Frame;
+    else
+      throw InputError(describe_bad_value("sample", "--void-ratio-measure", "interior or frame", measure_));
     if (quick_) {
       opt.relaxation.max_time_ratio = 800;
       opt.final_relaxation_ratio = 20;
@@ -89,13 +103,18 @@ class SampleCommand final : public cli::Command {
 
     nlohmann::json history = nlohmann::json::array();
     for (const auto& h : ps.history)
-      history.push_back({{"cycle", h.cycle}, {"time_s", h.time}, {"void_ratio", h.void_ratio}});
+      history.push_back({{"cycle", h.cycle}, {"time_s", h.time}, {"void_ratio", h.void_ratio},
+                         {"void_ratio_interior", h.void_ratio_interior}});
     nlohmann::json payload = {
         {"particles", sim.size()},
         {"lattice", {{"nx", nx}, {"ny", ny}}},
         {"void_ratio", sim.void_ratio()},
+        {"void_ratio_interior", dem::interior_void_ratio(sim, interior_margin_)},
+        {"interior_margin_ell", interior_margin_},
         {"void_ratio_after_consolidation", ps.void_ratio_after_consolidation},
+        {"void_ratio_interior_after_consolidation", ps.void_ratio_interior_after_consolidation},
         {"target_void_ratio", void_ratio_},
+        {"target_measure", measure_},
         {"target_reached", ps.target_reached},
         {"final_relaxation_converged", ps.final_relaxation_converged},
         {"edges_mean", ps.statistics.edges_mean},
@@ -125,8 +144,8 @@ class SampleCommand final : public cli::Command {
     Provenance prov = ctx.provenance();
     prov.seed = seed_;
     write_json_result(ctx.out / "sample.json", payload, prov);
-    spdlog::info("sample: {} polygons, void ratio {:.4f}, written to {}", sim.size(),
-                 sim.void_ratio(), ctx.out.string());
+    spdlog::info("sample: {} polygons, void ratio {:.4f} (interior {:.4f}), written to {}", sim.size(),
+                 sim.void_ratio(), payload["void_ratio_interior"].get<double>(), ctx.out.string());
     return 0;
   }
 
@@ -138,8 +157,10 @@ class SampleCommand final : public cli::Command {
   double amplitude_ = 0.3;
   int cycles_ = 20;
   double cycle_period_ = 200.0;
-  double consolidation_friction_ = -1.0;
-  double cycle_friction_ = -1.0;
+  double consolidation_friction_ = 0.0;
+  double cycle_friction_ = 0.0;
+  std::string measure_ = "interior";
+  double interior_margin_ = 2.0;
   int threads_ = 1;
   bool quick_ = false;
 };

@@ -9,6 +9,7 @@
 #include "common/conventions.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "dem/convex_overlap.hpp"
 #include "dem/random.hpp"
 
 namespace soilprobe::dem {
@@ -79,6 +80,30 @@ Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::
   return Simulation(parameters, std::move(placed_shapes), x, phi, lo, hi);
 }
 
+double interior_void_ratio(const Simulation& sim, double margin) {
+  const double m = margin * sim.parameters().ell;
+  const double x0 = sim.wall_position(kLeftWall) + m, x1 = sim.wall_position(kRightWall) - m;
+  const double y0 = sim.wall_position(kBottomWall) + m, y1 = sim.wall_position(kTopWall) - m;
+  if (!(std::isfinite(margin) && margin >= 0 && x1 > x0 && y1 > y0))
+    throw InputError(describe_bad_value("interior void ratio", "margin",
+                                        "a width >= 0 [ell] that leaves a window inside the frame",
+                                        std::to_string(margin)));
+  const Eigen::Vector2d window[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  double solid = 0.0;
+  for (int k = 0; k < sim.size(); ++k) {
+    const auto v = sim.vertices(k);
+    solid += convex_overlap(v.data(), static_cast<int>(v.size()), window, 4).area;
+  }
+  double overlap = 0.0;
+  for (const auto& c : sim.contacts())
+    if (c.point.x() > x0 && c.point.x() < x1 && c.point.y() > y0 && c.point.y() < y1)
+      overlap += c.area;
+  if (!(solid - overlap > 0))
+    throw ComputationError("interior void ratio: no solid inside the window of margin " +
+                           std::to_string(margin) + " ell");
+  return (x1 - x0) * (y1 - y0) / (solid - overlap) - 1.0;
+}
+
 Simulation compressed_tiling(const DemParameters& parameters, int nx, int ny,
                              std::uint64_t seed, double compression) {
   if (!(compression >= 0 && compression < 0.1))
@@ -127,6 +152,10 @@ PreparedSample prepare_sample(const DemParameters& parameters,
   check_option(o.max_cycles >= 0, "max_cycles", ">= 0", o.max_cycles);
   check_option(std::isfinite(o.consolidation_friction), "consolidation_friction",
                "a friction coefficient >= 0 (or < 0 for the model's mu)", o.consolidation_friction);
+  check_option(std::isfinite(o.interior_margin) && o.interior_margin >= 0 &&
+                   std::min(o.nx, o.ny) >= 2.0 * o.interior_margin + 2.0,
+               "interior_margin", "a width >= 0 [ell] that leaves >= 2 ell of an nx x ny sample",
+               o.interior_margin);
   check_option(std::isfinite(o.cycle_friction), "cycle_friction",
                "a friction coefficient >= 0 (or < 0 for the model's mu)", o.cycle_friction);
   check_option(std::isfinite(o.consolidation_pressure_ratio) && o.consolidation_pressure_ratio > 0 &&
@@ -137,8 +166,9 @@ PreparedSample prepare_sample(const DemParameters& parameters,
   PolygonStatistics stats;
   DemParameters prep = parameters;
   prep.alpha1 = std::max(parameters.alpha1, o.preparation_alpha1);
+  prep.alpha2 = std::max(parameters.alpha2, o.preparation_alpha2);
   prep.dt_ratio = o.preparation_dt_ratio;
-  prep.validate("sample preparation (preparation_alpha1, preparation_dt_ratio)");
+  prep.validate("sample preparation (preparation_alpha1, preparation_alpha2, preparation_dt_ratio)");
   Simulation sim = loose_assembly(prep, o.nx, o.ny, o.seed, &stats);
   sim.set_threads(o.threads);
   const double ts = parameters.t_s();
@@ -165,32 +195,41 @@ PreparedSample prepare_sample(const DemParameters& parameters,
   if (o.consolidation_friction >= 0) sim.set_friction(mu);
   smooth_stress_ramp(sim, pc, pc, 200 * ts, stage_observer("consolidation"));
   r = relax_to_equilibrium(sim, o.relaxation, stage_observer("consolidation"));
-  PreparedSample out{sim, stats, sim.void_ratio(), {}, false, false};
+  PreparedSample out{sim, stats, sim.void_ratio(), 0.0, {}, false, false};
   spdlog::info("sample: relaxed without gravity in {:.0f} t_s (converged: {}), void ratio {:.4f}",
                r.duration / ts, r.converged, out.void_ratio_after_consolidation);
   Simulation& s = out.simulation;
 
   // 4. Cyclic densification.
   const double t0 = o.cycle_period_ratio * ts;
-  if (s.void_ratio() <= o.target_void_ratio) {
+  const bool interior = o.target_measure == VoidRatioMeasure::Interior;
+  const char* measure_name = interior ? "interior void ratio" : "void ratio";
+  auto target_measure = [&](const Simulation& state) {
+    return interior ? interior_void_ratio(state, o.interior_margin) : state.void_ratio();
+  };
+  out.void_ratio_interior_after_consolidation = interior_void_ratio(s, o.interior_margin);
+  if (target_measure(s) <= o.target_void_ratio) {
     out.target_reached = true;
-    spdlog::warn("sample: the consolidated void ratio {:.4f} is already below the target {:.4f}",
-                 s.void_ratio(), o.target_void_ratio);
+    spdlog::warn("sample: the consolidated {} {:.4f} is already below the target {:.4f}",
+                 measure_name, target_measure(s), o.target_void_ratio);
   } else if (o.max_cycles > 0) {
     if (o.cycle_friction >= 0) s.set_friction(o.cycle_friction);
     start_cyclic_loading(s, pc, o.cyclic_amplitude * pc, t0);
     const double t_begin = s.time();
     for (int c = 1; c <= o.max_cycles; ++c) {
       advance_observed(s, t_begin + c * t0, stage_observer("densification"));
-      out.history.push_back({c, s.time(), s.void_ratio()});
-      spdlog::debug("sample: cycle {} void ratio {:.4f}", c, s.void_ratio());
-      if (s.void_ratio() <= o.target_void_ratio) {
+      out.history.push_back({c, s.time(), s.void_ratio(), interior_void_ratio(s, o.interior_margin)});
+      spdlog::debug("sample: cycle {} void ratio {:.4f}, interior {:.4f}", c, s.void_ratio(),
+                    out.history.back().void_ratio_interior);
+      if (target_measure(s) <= o.target_void_ratio) {
         out.target_reached = true;
         break;
       }
     }
-    spdlog::info("sample: {} densification cycles, void ratio {:.4f} (target {:.4f})",
-                 out.history.size(), s.void_ratio(), o.target_void_ratio);
+    spdlog::info("sample: {} densification cycles, void ratio {:.4f}, interior {:.4f} (target {:.4f} "
+                 "for the {})",
+                 out.history.size(), s.void_ratio(), interior_void_ratio(s, o.interior_margin),
+                 o.target_void_ratio, measure_name);
   }
 
   // 5. Back to the isotropic stress p_c with the model's own friction and control
@@ -205,8 +244,8 @@ PreparedSample prepare_sample(const DemParameters& parameters,
                                                   0.25 * o.final_relaxation_ratio);
   r = relax_to_equilibrium(s, final_criterion, stage_observer("final relaxation"));
   out.final_relaxation_converged = r.converged;
-  spdlog::info("sample: final relaxation {:.0f} t_s (converged: {}), void ratio {:.4f}",
-               r.duration / ts, r.converged, s.void_ratio());
+  spdlog::info("sample: final relaxation {:.0f} t_s (converged: {}), void ratio {:.4f}, interior {:.4f}",
+               r.duration / ts, r.converged, s.void_ratio(), interior_void_ratio(s, o.interior_margin));
   return out;
 }
 

@@ -13,7 +13,11 @@
 //     wall stress is ramped smoothly to p_c and the assembly relaxed again.
 //  4. Densification: the cyclic load [p_c + q_c sin(2 pi t/t0)] W, [p_c + q_c cos(2 pi t/t0)] H
 //     cycle after cycle until the void ratio at the end of a cycle is <= the target (or
-//     max_cycles is reached).
+//     max_cycles is reached). The target is checked on the interior void ratio by default
+//     (interior_void_ratio(): the frame without a layer of 2 ell along the walls, the
+//     material the RVE of the experiments sees); the walls' own layer is looser, and adds
+//     ~0.03 to the frame's void ratio of a 20 x 20 sample (measured: 0.249 frame, 0.220
+//     interior, 0.216 in the central 60 %).
 //  5. Finish: a smooth ramp back to the isotropic stress p_c and relaxation to equilibrium.
 //
 // Preparation need not be quasi-static (only the end state matters): the cycles use a
@@ -31,6 +35,12 @@
 
 namespace soilprobe::dem {
 
+/// Which void ratio the densification target applies to.
+enum class VoidRatioMeasure {
+  Interior,  ///< interior_void_ratio(sim, interior_margin): the bulk, without the wall layer
+  Frame,     ///< Simulation::void_ratio(): V_t = W H, the whole frame (paper Eq. "void ratio")
+};
+
 struct SamplePreparationOptions {
   int nx = 20, ny = 20;          ///< lattice of the Voronoi generators: nx ny polygons
   std::uint64_t seed = 1;        ///< seed of the generators, orientations and placement
@@ -38,20 +48,27 @@ struct SamplePreparationOptions {
   double cyclic_amplitude = 0.3;      ///< q_c / p_c (the paper: < 0.4)
   double cycle_period_ratio = 200.0;  ///< t0 / t_s of one densification cycle
   double target_void_ratio = 0.22;
+  VoidRatioMeasure target_measure = VoidRatioMeasure::Interior;
+  double interior_margin = 2.0;  ///< width of the wall layer left out, in ell
   int max_cycles = 20;
-  double consolidation_friction = -1;  ///< mu during consolidation (< 0: the model's mu)
-  /// mu during the densification cycles (< 0: the model's mu). A lower friction lets the
-  /// grains slide past each other under the cycles, the usual DEM way to reach a target
-  /// density (the model's mu is restored for the final relaxation, step 5).
-  double cycle_friction = -1;
+  /// mu during the consolidation and during the densification cycles (< 0: the model's mu).
+  /// Frictionless preparation is the usual DEM way to reach a dense target: the grains slide
+  /// past each other into place, and the model's mu is restored for the final relaxation
+  /// (step 5), which freezes the packing (measurements in docs/dem-engine.md).
+  double consolidation_friction = 0.0;
+  double cycle_friction = 0.0;
   /// Gravity and wall stress during consolidation as a fraction of p_c: a gentle fall keeps
   /// the impact overlaps small; the stress is then ramped smoothly to p_c.
   double consolidation_pressure_ratio = 0.5;
-  /// Control parameters during steps 3 and 4: preparation need not be quasi-static, and a
-  /// normal damping alpha1 = 1 allows a 4x larger stable step than the model's 0.1. The
-  /// model's own alpha1..alpha3 and dt are restored for the final relaxation (step 5).
+  /// Control parameters during steps 3 and 4: preparation need not be quasi-static, and
+  /// damping times alpha1 = alpha2 = 1 (the model: 0.1, 0.5) allow a 10x larger stable step:
+  /// DemParameters::largest_stable_dt_ratio is 0.169 / (1 + kappa) ~ 0.034 for Voronoi cells
+  /// (kappa <= 4), and dt = 0.01 t_s keeps the same margin (~0.3 of it) that the model's
+  /// dt = 0.001 t_s keeps in dense packings (docs/dem-engine.md). The model's own
+  /// alpha1..alpha3 and dt are restored for the final relaxation (step 5).
   double preparation_alpha1 = 1.0;
-  double preparation_dt_ratio = 0.005;
+  double preparation_alpha2 = 1.0;
+  double preparation_dt_ratio = 0.01;
   EquilibriumCriterion relaxation{1e-2, 1e-2, 1e-2, 5.0, 3000.0};  ///< steps 3 and 5
   double final_relaxation_ratio = 100.0;  ///< longest final relaxation / t_s
   int threads = 1;
@@ -61,13 +78,15 @@ struct SamplePreparationOptions {
 struct DensificationRecord {
   int cycle = 0;
   double time = 0.0;        ///< [s]
-  double void_ratio = 0.0;
+  double void_ratio = 0.0;           ///< frame (Simulation::void_ratio)
+  double void_ratio_interior = 0.0;  ///< interior_void_ratio(sim, interior_margin)
 };
 
 struct PreparedSample {
   Simulation simulation;
   PolygonStatistics statistics;
   double void_ratio_after_consolidation = 0.0;
+  double void_ratio_interior_after_consolidation = 0.0;
   std::vector<DensificationRecord> history;
   bool target_reached = false;
   bool final_relaxation_converged = false;
@@ -81,6 +100,13 @@ using PreparationObserver = std::function<void(const std::string& stage, const S
 PreparedSample prepare_sample(const DemParameters& parameters,
                               const SamplePreparationOptions& options,
                               const PreparationObserver& observer = {});
+
+/// The void ratio of the paper's definition, nu = V_t / (V_f - V_0) - 1, over the window of
+/// the frame shrunk by `margin` ell on every side: V_t the window's area, V_f the polygons'
+/// area inside it (each polygon clipped to the window exactly), V_0 the overlap area of the
+/// contacts whose overlap centroid lies inside it. Leaves out the looser layer along the
+/// walls (a flat wall cannot be tiled by grains). InputError if the window is empty.
+double interior_void_ratio(const Simulation& sim, double margin);
 
 /// The loose placement of step 2 alone (for tests and benchmarks): a Simulation at rest.
 Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::uint64_t seed,

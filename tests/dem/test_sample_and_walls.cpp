@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "common/error.hpp"
 #include "common/result_files.hpp"
 #include "dem/convex_overlap.hpp"
 #include "dem/sample_preparation.hpp"
@@ -71,6 +72,29 @@ TEST(LooseAssembly, RowsOfRotatedBoxesOverlapNowhereAndStayInsideTheWalls) {
   EXPECT_NEAR(sim.width() / sim.height(), 1.0, 0.25);
 }
 
+TEST(InteriorVoidRatio, IsZeroInsideAVoronoiTilingAndNamesAnEmptyWindow) {
+  DemParameters params;
+  // The tiling covers the plane: the polygons clipped to any window inside it fill it exactly.
+  const Simulation tiling = compressed_tiling(params, 12, 12, 3, 0.0);
+  EXPECT_NEAR(interior_void_ratio(tiling, 2.0), 0.0, 1e-12);
+  EXPECT_NEAR(interior_void_ratio(tiling, 4.5), 0.0, 1e-12);
+  // The frame's own void ratio is positive: the cells' jagged hull does not fill the frame.
+  EXPECT_GT(tiling.void_ratio(), 0.02);
+  // Compressed by 0.2 %: the solid area clipped to the window grows by 2 x 0.2 %, the
+  // overlap area, which V_0 takes back.
+  // (V_0 is that of the last force evaluation: take one step.)
+  Simulation pressed = compressed_tiling(params, 12, 12, 3, 0.002);
+  EXPECT_NEAR(interior_void_ratio(pressed, 2.0), -0.004, 5e-4) << "no contacts before a step";
+  pressed.step();
+  EXPECT_NEAR(interior_void_ratio(pressed, 2.0), 0.0, 5e-4);
+  try {
+    (void)interior_void_ratio(tiling, 7.0);
+    FAIL() << "a margin of 7 ell leaves no window in a 12 x 12 sample";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("margin"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SampleCommand, QuickRunWritesSampleJsonStateAndVtk) {
   const fs::path out = fs::temp_directory_path() / ("soilprobe_sample_" + std::to_string(::getpid()));
   fs::remove_all(out);
@@ -94,6 +118,10 @@ TEST(SampleCommand, QuickRunWritesSampleJsonStateAndVtk) {
   EXPECT_EQ(s.size(), 25);
   // V_0 (overlaps) is recomputed at the first step after loading; V_t and V_f are exact.
   EXPECT_NEAR(s.void_ratio(), nu, 2e-3);
+  // The interior (quick: margin 1 ell) leaves out the looser wall layer.
+  EXPECT_EQ(j.at("target_measure").get<std::string>(), "interior");
+  EXPECT_DOUBLE_EQ(j.at("interior_margin_ell").get<double>(), 1.0);
+  EXPECT_NEAR(interior_void_ratio(s, 1.0), j.at("void_ratio_interior").get<double>(), 2e-3);
   EXPECT_TRUE(fs::exists(out / "sample.vtk"));
 }
 
