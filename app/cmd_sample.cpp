@@ -155,7 +155,7 @@ class SampleCommand final : public cli::Command {
   double void_ratio_ = 0.22;
   double pressure_ = 16e3;
   double amplitude_ = 0.3;
-  int cycles_ = 20;
+  int cycles_ = 100;
   double cycle_period_ = 200.0;
   double consolidation_friction_ = 0.0;
   double cycle_friction_ = 0.0;

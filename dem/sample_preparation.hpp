@@ -50,7 +50,7 @@ struct SamplePreparationOptions {
   double target_void_ratio = 0.22;
   VoidRatioMeasure target_measure = VoidRatioMeasure::Interior;
   double interior_margin = 2.0;  ///< width of the wall layer left out, in ell
-  int max_cycles = 20;
+  int max_cycles = 100;  ///< a cap: the target normally ends the cycles (~20 for 400 cells)
   /// mu during the consolidation and during the densification cycles (< 0: the model's mu).
   /// Frictionless preparation is the usual DEM way to reach a dense target: the grains slide
   /// past each other into place, and the model's mu is restored for the final relaxation
