@@ -214,6 +214,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
     std::map<pid_t, Running> running;
     auto last_beat = std::chrono::steady_clock::now();
     std::string failure;
+    int failed_jobs = 0;
     std::size_t next = 0;
     while ((next < todo.size() && failure.empty()) || !running.empty()) {
       while (failure.empty() && next < todo.size() && static_cast<int>(running.size()) < workers) {
@@ -279,18 +280,24 @@ std::vector<StageReport> Pipeline::run(int workers) {
         spdlog::info("  done   {} ({:.1f} s) | overall {:.0f}%, elapsed {}, left {}", r.job->label,
                      secs, total_cost > 0 ? 100.0 * done_cost / total_cost : 100.0,
                      Progress::format_duration(since_start()), eta(0.0));
-      } else if (failure.empty()) {
-        failure = "stage '" + stage.name + "', job '" + r.job->label + "' failed with exit code " +
-                  std::to_string(code) + " (log: " + (out / kJobLog).string() + ")";
+      } else {
+        // Every failed job is logged; the error names the first and counts the others.
         spdlog::error("  FAILED {}: exit code {}, see {}", r.job->label, code,
                       (out / kJobLog).string());
+        if (failure.empty())
+          failure = "stage '" + stage.name + "', job '" + r.job->label + "' failed with exit code " +
+                    std::to_string(code) + " (log: " + (out / kJobLog).string() + ")";
+        ++failed_jobs;
       }
     }
     rep.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count();
     reports.push_back(rep);
-    if (!failure.empty())
+    if (!failure.empty()) {
+      if (failed_jobs > 1)
+        failure += " and " + std::to_string(failed_jobs - 1) + " more job(s) of the stage failed (see the log)";
       throw ComputationError(failure + "; finished jobs are kept and skipped on the next run");
+    }
   }
   return reports;
 }

@@ -118,6 +118,21 @@ TEST(Pipeline, AnUnchangedOutputDoesNotRerunDownstream) {
   EXPECT_EQ(f.calls("b1"), 1);
 }
 
+TEST(Pipeline, EveryFailedJobOfAStageIsCounted) {
+  Fixture f;
+  write_file_atomic(f.root / "FAIL_b1", "");
+  write_file_atomic(f.root / "FAIL_b3", "");
+  try {
+    f.make().run(3);  // b1, b2, b3 run side by side; two of them fail
+    FAIL() << "expected the failing jobs to stop the run";
+  } catch (const ComputationError& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(m.find("'b1'") != std::string::npos || m.find("'b3'") != std::string::npos) << m;
+    EXPECT_NE(m.find("and 1 more job(s) of the stage failed"), std::string::npos) << m;
+  }
+  EXPECT_EQ(f.calls("b2"), 1);  // finished, and kept
+}
+
 TEST(Pipeline, AFailedJobStopsTheRunAndTheRerunResumes) {
   Fixture f;
   write_file_atomic(f.root / "FAIL_b2", "");
