@@ -31,7 +31,10 @@ Slide block_on_incline(double tan_theta) {
   sim.set_fixed(0, true);
   const double theta = std::atan(tan_theta), g = 100.0;
   sim.set_body_acceleration({g * std::sin(theta), -g * std::cos(theta)});
-  sim.advance_to(80 * p.t_s());  // the overdamped spring transient decays as exp(-t / 6 t_s)
+  // The overdamped spring transient decays as exp(-t / 6 t_s); the block's rocking (a slow,
+  // lightly damped rotation under the friction torque) takes longer: at 80 t_s the block
+  // still moves at 1.3 % of the sliding speed, at 320 t_s at 1e-8 of it.
+  sim.advance_to(320 * p.t_s());
   EXPECT_EQ(sim.contact_count(), 1);
   const double expected = g * (std::sin(theta) - p.mu * std::cos(theta)) / p.gamma_t();
   return {sim.velocity(1).x(), expected};
@@ -44,10 +47,9 @@ TEST(Friction, ABlockSticksBelowTanThetaEqualsMu) {
   const Slide ref = block_on_incline(0.3);
   std::printf("[ measured ] incline tan 0.2: v = %.3g m/s (sliding reference %.3g m/s)\n", s.velocity,
               ref.expected);
-  // Measured: 1.3 % of the sliding speed after 80 t_s, a slow creep (the block tilts a
-  // little under the friction torque and the overlap centroid migrates; see
-  // docs/dem-engine.md, known weaknesses). Sliding is 75x faster.
-  EXPECT_LT(std::abs(s.velocity), 0.03 * ref.expected);
+  // It sticks: no creep. Measured 1.6e-13 m/s against the sliding 9.7e-6 m/s at 320 t_s
+  // (and 1e-18 m/s at 640 t_s): the 1.3 % once seen at 80 t_s was the rocking transient.
+  EXPECT_LT(std::abs(s.velocity), 1e-6 * ref.expected);
 }
 
 TEST(Friction, ABlockSlidesAboveTanThetaEqualsMuAtTheTerminalSpeed) {
