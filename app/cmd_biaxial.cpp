@@ -67,8 +67,11 @@ class BiaxialCommand final : public cli::Command {
     }
     settings.strain_rate_per_ts = strain_rate_;
 
+    nlohmann::json dem_parameters;
     auto run_once = [&](double rate_factor, const std::string& label) {
-      dem::Simulation sim(dem::load_state(state_file));
+      dem::Simulation sim = dem_.load_start(state_file);
+      dem_parameters = sim.parameters().to_json();
+      spdlog::info("biaxial: {}", sim.parameters().dimensionless_summary(lateral_));
       sim.set_threads(threads_ > 0 ? threads_ : dem_.worker_count());
       dem::BiaxialSettings s = settings;
       s.strain_rate_per_ts *= rate_factor;
@@ -85,6 +88,7 @@ class BiaxialCommand final : public cli::Command {
     summary[schema::key::material] = "dem";
     summary[schema::key::lateral_Pa] = lateral_;
     summary["strain_rate_per_ts"] = strain_rate_;
+    summary["dem_parameters"] = dem_parameters;
     summary["initial_void_ratio"] = table.at(0, table.column_index(schema::col::void_ratio));
     spdlog::info("biaxial: friction angle {:.2f} deg, dilatancy angle {:.2f} deg, initial Poisson "
                  "ratio {:.3f}, peak q/p {:.3f}",

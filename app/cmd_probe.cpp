@@ -57,10 +57,10 @@ class ProbeCommand final : public cli::Command {
     const nlohmann::json start_key = {
         {"state_sha256", prov.inputs.back().sha256}, {"p_Pa", env.at.p_Pa}, {"q_Pa", env.at.q_Pa},
         {"approach_alpha4", approach.alpha4}, {"criterion", dem_.probe_settings().to_json()["relaxation"]},
-        {"version", version_string()}};
+        {"control", dem_.control_json()}, {"version", version_string()}};
     const std::string start_fp = sha256_hex(start_key.dump());
     dem::Simulation start = app::cached_start_state(ctx.out / "runs", start_fp, [&] {
-      dem::Simulation sim(dem::load_state(state_file));
+      dem::Simulation sim = dem_.load_start(state_file);
       sim.set_threads(dem_.worker_count());
       spdlog::info("probe: bringing the sample to (p, q) = ({:.6g}, {:.6g}) Pa", env.at.p_Pa, env.at.q_Pa);
       const dem::LoadingRecord rec = dem::bring_to_stress(sim, env.at, approach);
@@ -117,6 +117,13 @@ class ProbeCommand final : public cli::Command {
     }
     summary["probe_cpu_seconds"] = seconds;
     summary["probe_steps"] = steps;
+    summary["hold_ratio"] = settings.hold_ratio;
+    if (settings.hold_ratio > 0.0 && !responses.empty()) {
+      // The creep the held probes had subtracted (the unloaded reference clone's strain).
+      const dem::ProbeResponse& r0 = responses.front();
+      summary["drift"] = {{"de_rve", r0.de_drift}, {"dgamma_rve", r0.dgamma_drift},
+                          {"de_walls", r0.de_walls_drift}, {"dgamma_walls", r0.dgamma_walls_drift}};
+    }
 
     if (dem_.quasi_static_check) {
       const auto [half, half_report] = envelope(dem_.probe_settings(0.5), "runs_half_t0");

@@ -121,10 +121,10 @@ class StairsCommand final : public cli::Command {
     const nlohmann::json start_key = {
         {"state_sha256", prov.inputs.back().sha256}, {"p_Pa", prog.from.p_Pa}, {"q_Pa", prog.from.q_Pa},
         {"approach_alpha4", approach.alpha4}, {"criterion", approach.relaxation.to_json()},
-        {"version", version_string()}};
+        {"control", dem_.control_json()}, {"version", version_string()}};
     const std::string start_fp = sha256_hex(start_key.dump());
     const dem::Simulation start = app::cached_start_state(ctx.out / "runs", start_fp, [&] {
-      dem::Simulation sim(dem::load_state(state_file));
+      dem::Simulation sim = dem_.load_start(state_file);
       sim.set_threads(dem_.worker_count());
       spdlog::info("stairs: bringing the sample to (p, q) = ({:.6g}, {:.6g}) Pa", prog.from.p_Pa,
                    prog.from.q_Pa);

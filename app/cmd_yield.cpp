@@ -73,10 +73,10 @@ class YieldCommand final : public cli::Command {
         {"state_sha256", prov.inputs.back().sha256}, {"yield_p_Pa", prog.yield_point.p_Pa},
         {"yield_q_Pa", prog.yield_point.q_Pa},        {"unload_Pa", prog.unload_Pa},
         {"approach_alpha4", approach.alpha4},         {"criterion", approach.relaxation.to_json()},
-        {"version", version_string()}};
+        {"control", dem_.control_json()}, {"version", version_string()}};
     const std::string start_fp = sha256_hex(start_key.dump());
     const dem::Simulation unloaded = app::cached_start_state(ctx.out / "runs", start_fp, [&] {
-      dem::Simulation sim(dem::load_state(state_file));
+      dem::Simulation sim = dem_.load_start(state_file);
       sim.set_threads(dem_.worker_count());
       spdlog::info("yield: loading the sample to (p, q) = ({:.6g}, {:.6g}) Pa", prog.yield_point.p_Pa,
                    prog.yield_point.q_Pa);

@@ -28,12 +28,22 @@ struct DemExperimentOptions {
   double kinetic_ratio = 1e-7, unbalanced_ratio = 1e-8, wall_tolerance = 1e-8;
   double max_relax_ts = 3e4;
   double rve_diameter = 16.0;   ///< in ell
+  double hold = 0.0;            ///< > 0: drift-corrected probes held this long [t_s]
   int workers = 0;              ///< 0: the machine's cores
   long max_runs = -1;
   bool quasi_static_check = false;
+  /// Control parameters of the experiment (< 0: the start state's own). The paper's
+  /// alpha1 = 0.1 is an overdamped contact (damping ratio 5): its viscous stress under a
+  /// strain rate is ~ k_n rate t_s / alpha1, 10x that of alpha1 = 1, and it needs a 10x
+  /// smaller step (docs/dem-experiments.md, "Damping and the quasi-static check").
+  double alpha1 = -1.0, alpha2 = -1.0, alpha3 = -1.0, dt_ratio = -1.0;
 
   void add(cli::CommandOptions& o, bool campaign) {
     o.add("state", state, "start state: a DEM state file or a folder written by `soilprobe sample`");
+    o.add("alpha1", alpha1, "normal damping time t_n/t_s of the experiment (< 0: the state's)", -1.0, 1e9);
+    o.add("alpha2", alpha2, "tangential damping time t_t/t_s of the experiment (< 0: the state's)", -1.0, 1e9);
+    o.add("alpha3", alpha3, "wall damping time t_b/t_s of the experiment (< 0: the state's)", -1.0, 1e9);
+    o.add("dt-ratio", dt_ratio, "time step dt/t_s of the experiment (< 0: the state's)", -1.0, 1.0);
     o.add("alpha4", alpha4, "loading time t0/t_s of one stress ramp (the ramp lasts t0/2)", 1e-3, 1e9);
     o.add("approach-alpha4", approach_alpha4,
           "loading time t0/t_s of the ramps that bring the sample to the start stress", 1e-3, 1e9);
@@ -43,6 +53,11 @@ struct DemExperimentOptions {
     o.add("relax-wall", wall_tolerance, "relaxation: relative wall stress error", 1e-300, 1.0);
     o.add("relax-max", max_relax_ts, "relaxation: give up after this time / t_s", 1.0, 1e12);
     o.add("rve-diameter", rve_diameter, "RVE diameter in units of ell (paper: 16)", 1e-3, 1e6);
+    o.add("hold", hold,
+          "probes: hold the target stress this long after the ramp [t_s] instead of relaxing to "
+          "the criterion, and subtract the strain of an unloaded clone held as long (the creep); "
+          "0: relax",
+          0.0, 1e9);
     if (campaign) {
       o.add("workers", workers, "parallel runs on this machine (0: every core)", 0, 4096);
       o.add("max-runs", max_runs,
@@ -71,6 +86,7 @@ struct DemExperimentOptions {
     s.loading.alpha4 = alpha4 * alpha4_factor;
     s.loading.relaxation = criterion();
     s.rve_diameter_ell = rve_diameter;
+    s.hold_ratio = hold;
     return s;
   }
   /// --workers, or the machine's cores shared among the MPI ranks on it.
@@ -88,6 +104,21 @@ struct DemExperimentOptions {
     o.ranks = MpiSession::get().ranks();
     o.gather = campaign_gather();
     return o;
+  }
+  /// The start state with the control-parameter overrides applied (validated: a step beyond
+  /// the stable one for these damping times is refused with the largest stable value).
+  dem::Simulation load_start(const std::filesystem::path& file) const {
+    dem::Simulation sim(dem::load_state(file));
+    if (alpha1 >= 0 || alpha2 >= 0 || alpha3 >= 0 || dt_ratio >= 0) {
+      const dem::DemParameters& p = sim.parameters();
+      sim.set_control_parameters(alpha1 >= 0 ? alpha1 : p.alpha1, alpha2 >= 0 ? alpha2 : p.alpha2,
+                                 alpha3 >= 0 ? alpha3 : p.alpha3, dt_ratio >= 0 ? dt_ratio : p.dt_ratio);
+    }
+    return sim;
+  }
+  /// The overrides, for the fingerprints of cached runs.
+  nlohmann::json control_json() const {
+    return {{"alpha1", alpha1}, {"alpha2", alpha2}, {"alpha3", alpha3}, {"dt_ratio", dt_ratio}};
   }
   std::filesystem::path state_file() const {
     if (state.empty())

@@ -13,6 +13,8 @@ void ProbeSettings::validate(const std::string& where) const {
   if (!(rve_diameter_ell > 0.0))
     throw InputError(describe_bad_value(where, "rve-diameter", "> 0 (units of ell)",
                                         std::to_string(rve_diameter_ell)));
+  if (!(hold_ratio >= 0.0) || !std::isfinite(hold_ratio))
+    throw InputError(describe_bad_value(where, "hold", ">= 0 (units of t_s)", std::to_string(hold_ratio)));
   if (!(wall_fraction_of_increment > 0.0))
     throw InputError(describe_bad_value(where, "wall_fraction_of_increment", "> 0",
                                         std::to_string(wall_fraction_of_increment)));
@@ -23,7 +25,8 @@ nlohmann::json ProbeSettings::to_json() const {
           {"rve_diameter_ell", rve_diameter_ell},
           {"wall_fraction_of_increment", wall_fraction_of_increment},
           {"relaxation", loading.relaxation.to_json()},
-          {"require_equilibrium", loading.require_equilibrium}};
+          {"require_equilibrium", loading.require_equilibrium},
+          {"hold_ratio", hold_ratio}};
 }
 
 nlohmann::json ProbeResponse::to_json() const {
@@ -33,7 +36,9 @@ nlohmann::json ProbeResponse::to_json() const {
           {"dgamma_walls", dgamma_walls}, {"dp_measured_Pa", dp_measured_Pa},
           {"dq_measured_Pa", dq_measured_Pa},
           {"ramp_steps", cost.ramp_steps}, {"relax_steps", cost.relax_steps},
-          {"converged", cost.converged},  {"seconds", seconds}};
+          {"converged", cost.converged},  {"seconds", seconds},
+          {"de_drift", de_drift},         {"dgamma_drift", dgamma_drift},
+          {"de_walls_drift", de_walls_drift}, {"dgamma_walls_drift", dgamma_walls_drift}};
 }
 
 ProbeResponse ProbeResponse::from_json(const nlohmann::json& j) {
@@ -51,6 +56,10 @@ ProbeResponse ProbeResponse::from_json(const nlohmann::json& j) {
   r.cost.relax_steps = j.at("relax_steps");
   r.cost.converged = j.at("converged");
   r.seconds = j.at("seconds");
+  r.de_drift = j.value("de_drift", 0.0);
+  r.dgamma_drift = j.value("dgamma_drift", 0.0);
+  r.de_walls_drift = j.value("de_walls_drift", 0.0);
+  r.dgamma_walls_drift = j.value("dgamma_walls_drift", 0.0);
   return r;
 }
 
@@ -90,7 +99,25 @@ ProbeResponse run_probe(const Simulation& start, double amplitude, double theta_
   const loading::StressPoint target{at.p_Pa + r.dp_Pa, at.q_Pa + r.dq_Pa};
   char what[96];
   std::snprintf(what, sizeof what, "probe theta = %.1f deg", r.theta_deg);
-  r.cost = ramp_and_relax(sim, target, s.loading, what);
+  if (settings.hold_ratio > 0.0) {
+    // The ramp, then the hold at the target; no relaxation criterion (file comment).
+    const double ts = sim.parameters().t_s();
+    const double t_ramp = 0.5 * settings.loading.alpha4 * ts;
+    const double time0 = sim.time();
+    const std::int64_t s0 = sim.step_count();
+    sim.set_axis_control(Axis::X, AxisControl::smooth_ramp(at.sigma_l_Pa(), target.sigma_l_Pa(), time0, t_ramp));
+    sim.set_axis_control(Axis::Y, AxisControl::smooth_ramp(at.sigma_a_Pa(), target.sigma_a_Pa(), time0, t_ramp));
+    sim.advance_to(time0 + t_ramp);
+    r.cost.ramp_time_s = sim.time() - time0;
+    r.cost.ramp_steps = static_cast<long>(sim.step_count() - s0);
+    const std::int64_t s1 = sim.step_count();
+    sim.advance_to(time0 + t_ramp + settings.hold_ratio * ts);
+    r.cost.relax_time_s = sim.time() - time0 - r.cost.ramp_time_s;
+    r.cost.relax_steps = static_cast<long>(sim.step_count() - s1);
+    r.cost.converged = true;  // nothing to converge: a fixed duration
+  } else {
+    r.cost = ramp_and_relax(sim, target, s.loading, what);
+  }
 
   const RveDeformation d = rve.deformation(sim);
   const EGamma eg = biaxial_egamma(d.strain);
@@ -104,6 +131,19 @@ ProbeResponse run_probe(const Simulation& start, double amplitude, double theta_
   return r;
 }
 
+void subtract_drift(ProbeResponse& r, const ProbeResponse& reference) {
+  r.de_drift = reference.de;
+  r.dgamma_drift = reference.dgamma;
+  r.de_walls_drift = reference.de_walls;
+  r.dgamma_walls_drift = reference.dgamma_walls;
+  r.de -= reference.de;
+  r.dgamma -= reference.dgamma;
+  r.de_walls -= reference.de_walls;
+  r.dgamma_walls -= reference.dgamma_walls;
+  r.dp_measured_Pa -= reference.dp_measured_Pa;
+  r.dq_measured_Pa -= reference.dq_measured_Pa;
+}
+
 std::vector<ProbeResponse> run_envelope(const Simulation& start, const loading::ProbeEnvelope& program,
                                         const ProbeSettings& settings, const Campaign& campaign,
                                         const CampaignOptions& options, CampaignReport* report) {
@@ -111,13 +151,32 @@ std::vector<ProbeResponse> run_envelope(const Simulation& start, const loading::
   settings.validate("probe envelope");
   const std::vector<double> thetas = program.thetas();
   std::vector<CampaignRun> runs;
+  const bool held = settings.hold_ratio > 0.0;
+  if (held)
+    runs.push_back({"probe_reference", [&start, &settings] { return run_probe(start, 0.0, 0.0, settings).to_json(); }});
   for (std::size_t k = 0; k < thetas.size(); ++k) {
     const double theta = thetas[k];
     runs.push_back({Campaign::numbered_key("probe_", k), [&start, &program, &settings, theta] {
                       return run_probe(start, program.amplitude, theta, settings).to_json();
                     }});
   }
-  return campaign.run_decoded<ProbeResponse>(runs, options, report);
+  if (!held) return campaign.run_decoded<ProbeResponse>(runs, options, report);
+  const auto results = campaign.run(runs, options, report);
+  // Without the reference (pending on another rank, or past max_new_runs) no response can
+  // be corrected yet: none is returned, and the finished ones count as pending.
+  if (!results.front()) {
+    if (report)
+      for (std::size_t k = 1; k < results.size(); ++k) report->pending += results[k] ? 1 : 0;
+    return {};
+  }
+  const ProbeResponse reference = ProbeResponse::from_json(*results.front());
+  std::vector<ProbeResponse> out;
+  for (std::size_t k = 1; k < results.size(); ++k)
+    if (results[k]) {
+      out.push_back(ProbeResponse::from_json(*results[k]));
+      subtract_drift(out.back(), reference);
+    }
+  return out;
 }
 
 }  // namespace soilprobe::dem

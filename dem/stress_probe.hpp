@@ -15,6 +15,14 @@
 // uses the smaller of the criterion's tolerance and `wall_fraction_of_increment` times the
 // relative amplitude. The start state must be relaxed as strictly (experiment_equilibrium()),
 // else the probe measures the creep of the start state.
+//
+// Drift-corrected probes (hold_ratio > 0): a sheared granular state creeps (its contacts keep
+// sliding at the strict criterion's thresholds for thousands of t_s), so "relax until still"
+// may never end, and the strain of a probe of amplitude 1e-4 p is of the size of the creep.
+// With a hold, every probe runs for the same time, the ramp t0/2 then hold_ratio t_s at the
+// target stress, and so does a reference clone whose walls keep the start stress; the
+// probe's strain is its own minus the reference's (the creep over the same time, from the
+// same bits). What remains is the response to the increment, to first order in it.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -38,6 +46,9 @@ struct ProbeSettings {
   }();
   double rve_diameter_ell = 16.0;      ///< RVE diameter in units of ell (paper: 16)
   double wall_fraction_of_increment = 0.02;  ///< see the file comment
+  /// > 0: a fixed hold of hold_ratio t_s after the ramp instead of the relaxation, and the
+  /// strain of the unloaded reference clone subtracted (see the file comment).
+  double hold_ratio = 0.0;
   void validate(const std::string& where) const;
   nlohmann::json to_json() const;
 };
@@ -49,6 +60,9 @@ struct ProbeResponse {
   double de = 0.0, dgamma = 0.0;      ///< RVE strain increment
   double de_walls = 0.0, dgamma_walls = 0.0;  ///< strain of the frame
   double dp_measured_Pa = 0.0, dq_measured_Pa = 0.0;  ///< RVE stress increment
+  /// The reference clone's strain subtracted from (de, dgamma) and the frame's (held
+  /// probes; zero otherwise).
+  double de_drift = 0.0, dgamma_drift = 0.0, de_walls_drift = 0.0, dgamma_walls_drift = 0.0;
   LoadingRecord cost;
   double seconds = 0.0;               ///< wall-clock time of the run
   nlohmann::json to_json() const;
@@ -63,9 +77,15 @@ std::pair<double, double> frame_strain(const Simulation& from, const Simulation&
 ProbeResponse run_probe(const Simulation& start, double amplitude, double theta_rad,
                         const ProbeSettings& settings);
 
+/// The drift of a held probe: subtracts `reference` (the amplitude-0 run of the same
+/// settings) from r's strains and stress increments and records it in the *_drift fields.
+void subtract_drift(ProbeResponse& r, const ProbeResponse& reference);
+
 /// Every probe of the envelope from copies of `start`, as a campaign (parallel over
 /// `options.workers`, resumable in `campaign`'s folder). Pending runs (another MPI rank's,
-/// or max_new_runs reached) are absent from the result.
+/// or max_new_runs reached) are absent from the result. With a hold (hold_ratio > 0) the
+/// campaign also runs the reference clone (key "probe_reference") first and returns the
+/// drift-corrected responses; without it, none until the reference is done.
 std::vector<ProbeResponse> run_envelope(const Simulation& start, const loading::ProbeEnvelope& program,
                                         const ProbeSettings& settings, const Campaign& campaign,
                                         const CampaignOptions& options,

@@ -2,7 +2,7 @@
 # campaigns. The dynamic tests share a cached 8 x 8 isotropic packing
 # (packing_fixture.hpp) and relaxation criteria looser than the experiments' default.
 soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 900
-  SOURCES test_rve.cpp test_campaign.cpp test_yield.cpp
+  SOURCES test_rve.cpp test_campaign.cpp test_yield.cpp test_held_probe.cpp
   LIBS soilprobe_dem)
 # The MPI test runs the soilprobe executable under mpirun (skipped without one). Its start
 # state is a strict relaxation of the 8 x 8 packing that took over 9 min on a cold cache
