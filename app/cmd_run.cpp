@@ -65,6 +65,14 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("probe-q-ratio", probe_q_ratio_, "stress ratios q/p of the probe states (one per p)");
     o.add("directions", directions_, "probe directions per envelope", 4, 720);
     o.add("amplitude", amplitude_, "probe amplitude relative to p", 1e-9, 0.1);
+    o.add("strain-rate", strain_rate_, "axial strain rate of the DEM biaxial tests per t_s", 1e-12, 1e-2);
+    o.add("alpha1", alpha1_, "normal damping time t_n/t_s of the DEM experiments (paper: 0.1)", 1e-6, 1e6);
+    o.add("alpha2", alpha2_, "tangential damping time t_t/t_s of the DEM experiments (paper: 0.5)", 1e-6, 1e6);
+    o.add("dt-ratio", dt_ratio_, "time step dt/t_s of the DEM experiments", 1e-9, 1.0);
+    o.add("hold", hold_, "hold of the drift-corrected probes [t_s] (0: relax each probe instead)", 0.0, 1e9);
+    o.add("yield-q-ratio", yield_q_ratio_, "q/p of the yield point of the yield probing (at p = 160 kPa)", 0.0, 0.99);
+    o.add("relax-strain-rate", relax_strain_rate_,
+          "relaxation of the DEM experiments: frame strain rate per t_s at which the sample is at rest", 0.0, 1.0);
     o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo");
     o.add("workers", workers_, "runs at the same time (processes)", 1, 256);
     o.flag("no-fem", no_fem_, "skip the FE stage");
@@ -156,6 +164,19 @@ class RunCommand final : public soilprobe::cli::Command {
       return {"--relax-max", "400", "--relax-kinetic", "0.5", "--relax-unbalanced", "0.05",
               "--relax-wall", "0.05", "--approach-alpha4", "200", "--alpha4", "100"};
     };
+    // The control parameters and relaxation of every DEM experiment of the full run
+    // (docs/pipeline.md, "DEM settings of the default run"): damping times alpha1 = alpha2 = 1
+    // at dt = 0.01 t_s (the paper's 0.1, 0.5 need dt = 0.001 t_s and have 3x the viscous
+    // stress of a strain rate) and the frame criterion of the relaxation. --quick keeps its
+    // own loose settings.
+    // Stairs and yield steps are >= 1e3 times a probe's increment: their relaxations stop at
+    // 10x the probes' frame strain rate.
+    auto dem_common = [&](double strain_rate_factor = 1.0) -> std::vector<std::string> {
+      if (quick_) return {};
+      return {"--alpha1", num(alpha1_), "--alpha2", num(alpha2_), "--dt-ratio", num(dt_ratio_),
+              "--relax-strain-rate", num(relax_strain_rate_ * strain_rate_factor), "--relax-wall", "1e-5",
+              "--relax-max", "20000"};
+    };
     Stage dem{"dem", {}, {"sample"}};
     const std::size_t dem_jobs = seeds.size() * (probe_p_.size() + lateral_.size()) + 2;
     bool dem_biaxial = false, dem_probe = false, dem_stairs = false, dem_yield = false;
@@ -172,6 +193,11 @@ class RunCommand final : public soilprobe::cli::Command {
           // --quick: the probe amplitude is 0.1 p (apply_quick) because a probe's walls must
           // settle to 2 % of its increment, which the loose quick packing cannot do at 1e-4.
           for (auto& x : dem_quick_relaxation()) a.push_back(x);
+          for (auto& x : dem_common()) a.push_back(x);
+          if (!quick_) {
+            a.push_back("--hold");
+            a.push_back(num(hold_));
+          }
           s.jobs.push_back(job("DEM envelope " + in_sample(seed, "") + "p=" + kpa_label(p) +
                                    " q/p=" + num(probe_q_ratio_[k]),
                                a, in_sample(seed, probe_folder(k)), quick_ ? 20.0 : 12.0 * directions_));
@@ -193,6 +219,11 @@ class RunCommand final : public soilprobe::cli::Command {
           if (quick_)
             append(a, {"--strain-rate", "1e-4", "--increments", "50", "--relax-max", "4000",
                        "--approach-alpha4", "200", "--alpha4", "100"});
+          else
+            for (auto& x : std::vector<std::string>{"--strain-rate", num(strain_rate_), "--increments", "250",
+                                                    "--alpha1", num(alpha1_), "--alpha2", num(alpha2_),
+                                                    "--dt-ratio", num(dt_ratio_)})
+              a.push_back(x);
           s.jobs.push_back(job("DEM biaxial " + in_sample(seed, "") + "lateral=" + kpa_label(p), a,
                                in_sample(seed, "dem/biaxial/" + kpa_label(p)), quick_ ? 20.0 : 150.0));
         }
@@ -201,8 +232,12 @@ class RunCommand final : public soilprobe::cli::Command {
     // stairs/yield programs.
     if (has_stage("sample") && have("stairs")) {
       std::vector<std::string> a{"stairs", "--state", in_sample(seeds.front(), "sample")};
-      if (quick_) append(a, {"--steps", "0.4,0.2,0.1"});
+      // Three step sizes and a 4-ramp reference (each step a relaxation of ~2000 t_s at N = 400;
+      // the six default sizes cost 150 of them): set them in [stairs] of a config file.
+      append(a, {"--steps", "0.4,0.2,0.1"});
+      if (!quick_) append(a, {"--reference-increments", "4"});
       for (auto& x : dem_quick_relaxation()) a.push_back(x);
+      for (auto& x : dem_common(10.0)) a.push_back(x);
       append(a, {"--workers"});
       a.push_back(cores_per_job(dem_jobs));
       dem.jobs.push_back(job("DEM stair paths", a, in_sample(seeds.front(), "dem/stairs"), quick_ ? 20.0 : 300.0));
@@ -211,7 +246,15 @@ class RunCommand final : public soilprobe::cli::Command {
     if (has_stage("sample") && have("yield")) {
       std::vector<std::string> a{"yield", "--state", in_sample(seeds.front(), "sample")};
       if (quick_) append(a, {"--directions", "4"});  // 12 ramps each: calibrate needs >= 10 points
+      // The yield point at q = yield_q_ratio p (the paper: 0.5, past this model's peak), 4
+      // reload directions of 3 relaxed ramps (12 points; the 24 x 12 default is ~300 relaxations).
+      if (!quick_) {
+        for (auto& x : std::vector<std::string>{"--q", num(yield_q_ratio_ * 160e3), "--directions", "4",
+                                                "--increments", "3"})
+          a.push_back(x);
+      }
       for (auto& x : dem_quick_relaxation()) a.push_back(x);
+      for (auto& x : dem_common(10.0)) a.push_back(x);
       append(a, {"--workers"});
       a.push_back(cores_per_job(dem_jobs));
       dem.jobs.push_back(job("DEM yield probing", a, in_sample(seeds.front(), "dem/yield"), quick_ ? 20.0 : 300.0));
@@ -352,9 +395,16 @@ class RunCommand final : public soilprobe::cli::Command {
   unsigned long seed_ = 1;
   int samples_ = 1;
   std::vector<double> lateral_{80e3, 160e3, 320e3};
-  double axial_strain_ = 0.1;
+  double axial_strain_ = 0.05;
+  double strain_rate_ = 5e-6;
+  double alpha1_ = 1.0, alpha2_ = 1.0, dt_ratio_ = 0.01;
+  double hold_ = 200.0;
+  double relax_strain_rate_ = 1e-8;
+  double yield_q_ratio_ = 0.3;
   std::vector<double> probe_p_{160e3};
-  std::vector<double> probe_q_ratio_{0.45};
+  // q = 0.3 p: the paper's 0.45 is past the peak of this model's samples (q/p ~0.40 at
+  // 160 kPa, docs/dem-experiments.md), where no relaxation ends.
+  std::vector<double> probe_q_ratio_{0.3};
   int directions_ = 36;
   double amplitude_ = 1e-4;
   std::vector<std::string> laws_{"drucker-prager", "ep2z", "wu-bauer", "von-wolffersdorff"};

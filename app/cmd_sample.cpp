@@ -29,7 +29,8 @@ class SampleCommand final : public cli::Command {
     o.add("void-ratio", void_ratio_, "target void ratio of the densification", 0.01, 0.99);
     o.add("void-ratio-measure", measure_,
           "what the target applies to: interior (the frame without a wall layer of "
-          "--interior-margin, the bulk the RVE sees) or frame (W H, the whole frame)");
+          "--interior-margin, the bulk the RVE sees) or frame (W H, the whole frame: the paper's "
+          "nu, the default)");
     o.add("interior-margin", interior_margin_, "wall layer left out of the interior void ratio [ell]",
           0.0, 1e6);
     o.add("pressure", pressure_, "confining pressure p_c [Pa]", 1.0, 1e9);
@@ -159,7 +160,7 @@ class SampleCommand final : public cli::Command {
   double cycle_period_ = 200.0;
   double consolidation_friction_ = 0.0;
   double cycle_friction_ = 0.0;
-  std::string measure_ = "interior";
+  std::string measure_ = "frame";
   double interior_margin_ = 2.0;
   int threads_ = 1;
   bool quick_ = false;

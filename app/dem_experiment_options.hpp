@@ -27,6 +27,7 @@ struct DemExperimentOptions {
   double approach_alpha4 = 2000.0;  ///< t0 / t_s of the approach to the start stress
   double kinetic_ratio = 1e-7, unbalanced_ratio = 1e-8, wall_tolerance = 1e-8;
   double max_relax_ts = 3e4;
+  double relax_strain_rate = 0.0;  ///< > 0: the frame criterion of dem/loading.hpp
   double rve_diameter = 16.0;   ///< in ell
   double hold = 0.0;            ///< > 0: drift-corrected probes held this long [t_s]
   int workers = 0;              ///< 0: the machine's cores
@@ -52,6 +53,10 @@ struct DemExperimentOptions {
           "relaxation: mean unbalanced / mean contact force", 1e-300, 1.0);
     o.add("relax-wall", wall_tolerance, "relaxation: relative wall stress error", 1e-300, 1.0);
     o.add("relax-max", max_relax_ts, "relaxation: give up after this time / t_s", 1.0, 1e12);
+    o.add("relax-strain-rate", relax_strain_rate,
+          "relaxation: > 0 stops when the frame's strain changes by less than this per t_s (and the "
+          "wall stresses hold --relax-wall), instead of the kinetic and unbalanced ratios",
+          0.0, 1.0);
     o.add("rve-diameter", rve_diameter, "RVE diameter in units of ell (paper: 16)", 1e-3, 1e6);
     o.add("hold", hold,
           "probes: hold the target stress this long after the ramp [t_s] instead of relaxing to "
@@ -73,6 +78,7 @@ struct DemExperimentOptions {
     c.unbalanced_ratio = unbalanced_ratio;
     c.wall_stress_tolerance = wall_tolerance;
     c.max_time_ratio = max_relax_ts;
+    c.strain_rate = relax_strain_rate;
     return c;
   }
   dem::LoadingSettings approach_settings() const {

@@ -26,14 +26,28 @@ RelaxationResult relax_to_equilibrium(Simulation& sim, const EquilibriumCriterio
   const double t_start = sim.time();
   const std::int64_t s_start = sim.step_count();
   const double t_max = t_start + c.max_time_ratio * ts;
+  if (!(c.strain_rate >= 0) || !std::isfinite(c.strain_rate))
+    throw InputError("equilibrium criterion: strain_rate must be >= 0 (0: not used)");
   RelaxationResult r;
+  double w0 = sim.width(), h0 = sim.height(), t0 = sim.time();
   while (sim.time() < t_max) {
     advance_observed(sim, std::min(t_max, sim.time() + c.check_interval_ratio * ts), observer);
     r.measures = sim.equilibrium();
-    const bool at_rest = r.measures.contacts > 0 &&
-                         r.measures.kinetic_ratio() <= c.kinetic_ratio &&
-                         r.measures.unbalanced_ratio() <= c.unbalanced_ratio &&
-                         r.measures.max_wall_stress_error <= c.wall_stress_tolerance;
+    bool at_rest = false;
+    if (c.strain_rate > 0) {
+      const double w = sim.width(), h = sim.height();
+      const double rate = std::max(std::abs(w - w0) / w0, std::abs(h - h0) / h0) / ((sim.time() - t0) / ts);
+      r.measures.frame_strain_rate = rate;
+      at_rest = r.measures.contacts > 0 && rate <= c.strain_rate &&
+                r.measures.max_wall_stress_error <= c.wall_stress_tolerance;
+      w0 = w;
+      h0 = h;
+      t0 = sim.time();
+    } else {
+      at_rest = r.measures.contacts > 0 && r.measures.kinetic_ratio() <= c.kinetic_ratio &&
+                r.measures.unbalanced_ratio() <= c.unbalanced_ratio &&
+                r.measures.max_wall_stress_error <= c.wall_stress_tolerance;
+    }
     if (at_rest) {
       r.converged = true;
       break;

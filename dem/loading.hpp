@@ -22,12 +22,18 @@ namespace soilprobe::dem {
 ///   kinetic energy  <= kinetic_ratio  x  sum_c |F_c|^2 / (2 k_n)   (the elastic energy scale)
 ///   mean |net force on a particle| <= unbalanced_ratio x mean |contact force|
 ///   |wall stress - demanded| <= wall_stress_tolerance x demanded (stress-controlled axes)
+/// Or, with strain_rate > 0, the frame has stopped instead of the grains: over one check
+/// interval the frame's strain changed by at most strain_rate per t_s (largest of
+/// |d eps_xx|, |d eps_yy|), and the wall stress error holds. A sheared packing creeps and
+/// rattles long after its frame has come to rest to the precision an increment needs; the
+/// kinetic and unbalanced ratios then measure the rattlers, not the strain.
 struct EquilibriumCriterion {
   double kinetic_ratio = 1e-4;
   double unbalanced_ratio = 1e-2;
   double wall_stress_tolerance = 1e-2;
   double check_interval_ratio = 5.0;  ///< time between checks / t_s
   double max_time_ratio = 2e4;        ///< give up after this time / t_s
+  double strain_rate = 0.0;           ///< > 0: the frame criterion above [1/t_s]
 };
 
 struct RelaxationResult {

@@ -17,6 +17,9 @@ void RelaxationCriterion::validate(const std::string& where) const {
   positive(wall_stress_tolerance, "relax-wall");
   positive(check_interval_ratio, "relax-check");
   positive(max_time_ratio, "relax-max");
+  if (!(strain_rate >= 0.0) || !std::isfinite(strain_rate))
+    throw InputError(describe_bad_value(where, "relax-strain-rate", ">= 0 per t_s (0: not used)",
+                                        std::to_string(strain_rate)));
 }
 
 nlohmann::json RelaxationCriterion::to_json() const {
@@ -24,7 +27,8 @@ nlohmann::json RelaxationCriterion::to_json() const {
           {"unbalanced_ratio", unbalanced_ratio},
           {"wall_stress_tolerance", wall_stress_tolerance},
           {"check_interval_ratio", check_interval_ratio},
-          {"max_time_ratio", max_time_ratio}};
+          {"max_time_ratio", max_time_ratio},
+          {"strain_rate", strain_rate}};
 }
 
 RelaxationCriterion experiment_equilibrium() {
@@ -51,11 +55,12 @@ RelaxationRatios relaxation_ratios(const Simulation& sim) {
 }
 
 std::string RelaxationOutcome::describe() const {
-  char buf[200];
+  char buf[256];
   std::snprintf(buf, sizeof buf,
-                "%s after %lld steps (kinetic ratio %.3g, unbalanced ratio %.3g, wall stress error %.3g)",
+                "%s after %lld steps (kinetic ratio %.3g, unbalanced ratio %.3g, wall stress error %.3g, "
+                "frame strain rate %.3g per t_s)",
                 converged ? "converged" : "NOT converged", static_cast<long long>(steps),
-                ratios.kinetic, ratios.unbalanced, ratios.wall);
+                ratios.kinetic, ratios.unbalanced, ratios.wall, ratios.frame_strain_rate);
   return buf;
 }
 
@@ -68,6 +73,7 @@ RelaxationOutcome relax(Simulation& sim, const RelaxationCriterion& c,
   out.duration = r.duration;
   out.steps = r.steps;
   out.ratios = relaxation_ratios(sim);
+  out.ratios.frame_strain_rate = r.measures.frame_strain_rate;
   return out;
 }
 

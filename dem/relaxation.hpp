@@ -41,6 +41,7 @@ RelaxationCriterion experiment_equilibrium();
 
 struct RelaxationRatios {
   double kinetic = 0.0, unbalanced = 0.0, wall = 0.0;
+  double frame_strain_rate = 0.0;  ///< per t_s over the last check (strain-rate criterion)
 };
 /// The three measures of the current state (infinite without contacts).
 RelaxationRatios relaxation_ratios(const Simulation& sim);

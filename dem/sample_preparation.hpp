@@ -48,7 +48,7 @@ struct SamplePreparationOptions {
   double cyclic_amplitude = 0.3;      ///< q_c / p_c (the paper: < 0.4)
   double cycle_period_ratio = 200.0;  ///< t0 / t_s of one densification cycle
   double target_void_ratio = 0.22;
-  VoidRatioMeasure target_measure = VoidRatioMeasure::Interior;
+  VoidRatioMeasure target_measure = VoidRatioMeasure::Frame;  // the paper's nu (V_t = W H)
   double interior_margin = 2.0;  ///< width of the wall layer left out, in ell
   int max_cycles = 100;  ///< a cap: the target normally ends the cycles (~20 for 400 cells)
   /// mu during the consolidation and during the densification cycles (< 0: the model's mu).

@@ -119,7 +119,7 @@ TEST(SampleCommand, QuickRunWritesSampleJsonStateAndVtk) {
   // V_0 (overlaps) is recomputed at the first step after loading; V_t and V_f are exact.
   EXPECT_NEAR(s.void_ratio(), nu, 2e-3);
   // The interior (quick: margin 1 ell) leaves out the looser wall layer.
-  EXPECT_EQ(j.at("target_measure").get<std::string>(), "interior");
+  EXPECT_EQ(j.at("target_measure").get<std::string>(), "frame");  // the paper's nu, the default
   EXPECT_DOUBLE_EQ(j.at("interior_margin_ell").get<double>(), 1.0);
   EXPECT_NEAR(interior_void_ratio(s, 1.0), j.at("void_ratio_interior").get<double>(), 2e-3);
   EXPECT_TRUE(fs::exists(out / "sample.vtk"));

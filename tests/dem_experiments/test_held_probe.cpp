@@ -9,8 +9,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "common/conventions.hpp"
+#include "common/error.hpp"
+#include "dem/stress_path_loading.hpp"
 #include "dem/stress_probe.hpp"
 #include "packing_fixture.hpp"
 
@@ -88,4 +91,36 @@ TEST(HeldProbe, UnloadingResponseIsLinearInTheAmplitude) {
               ratio);
   EXPECT_NEAR(ratio, 2.0, 0.2);
   EXPECT_NEAR(std::atan2(a2.dgamma_walls, a2.de_walls), std::atan2(a1.dgamma_walls, a1.de_walls), 0.1);
+}
+
+// The frame criterion of the relaxation (EquilibriumCriterion::strain_rate): after a shear
+// ramp the relaxation stops once the frame's strain rate is below the threshold, and the
+// frame then stays put to that rate (creep decays; it does not restart).
+TEST(Relaxation, TheFrameCriterionStopsWhenTheFrameHasStopped) {
+  Simulation sim = test::small_isotropic_packing();
+  LoadingSettings ls;
+  ls.alpha4 = 400;
+  ls.relaxation = experiment_equilibrium();
+  ls.relaxation.strain_rate = 1e-7;
+  ls.relaxation.wall_stress_tolerance = 1e-4;
+  ls.relaxation.max_time_ratio = 2e4;
+  const LoadingRecord rec = ramp_and_relax(sim, {160e3, 0.3 * 160e3}, ls, "shear ramp");
+  ASSERT_TRUE(rec.converged);
+  const double ts = sim.parameters().t_s();
+  std::printf("[ measured ] frame criterion 1e-7 / t_s met after %.0f t_s of relaxation\n",
+              rec.relax_time_s / ts);
+  EXPECT_GE(rec.relax_time_s / ts, 49.9);  // at least one check interval
+  const double w = sim.width(), h = sim.height();
+  sim.advance_to(sim.time() + 100 * ts);
+  const double rate = std::max(std::abs(sim.width() - w) / w, std::abs(sim.height() - h) / h) / 100;
+  EXPECT_LT(rate, 3e-7);
+
+  RelaxationCriterion bad = experiment_equilibrium();
+  bad.strain_rate = -1;
+  try {
+    bad.validate("test");
+    ADD_FAILURE() << "a negative strain rate was accepted";
+  } catch (const soilprobe::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("relax-strain-rate"), std::string::npos) << e.what();
+  }
 }
