@@ -70,6 +70,7 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("alpha2", alpha2_, "tangential damping time t_t/t_s of the DEM experiments (paper: 0.5)", 1e-6, 1e6);
     o.add("dt-ratio", dt_ratio_, "time step dt/t_s of the DEM experiments", 1e-9, 1.0);
     o.add("hold", hold_, "hold of the drift-corrected probes [t_s] (0: relax each probe instead)", 0.0, 1e9);
+    o.add("probe-alpha4", probe_alpha4_, "loading time t0/t_s of a probe ramp (the ramp lasts t0/2)", 1e-3, 1e9);
     o.add("yield-q-ratio", yield_q_ratio_, "q/p of the yield point of the yield probing (at p = 160 kPa)", 0.0, 0.99);
     o.add("relax-strain-rate", relax_strain_rate_,
           "relaxation of the DEM experiments: frame strain rate per t_s at which the sample is at rest", 0.0, 1.0);
@@ -194,10 +195,9 @@ class RunCommand final : public soilprobe::cli::Command {
           // settle to 2 % of its increment, which the loose quick packing cannot do at 1e-4.
           for (auto& x : dem_quick_relaxation()) a.push_back(x);
           for (auto& x : dem_common()) a.push_back(x);
-          if (!quick_) {
-            a.push_back("--hold");
-            a.push_back(num(hold_));
-          }
+          if (!quick_)
+            for (auto& x : std::vector<std::string>{"--hold", num(hold_), "--alpha4", num(probe_alpha4_)})
+              a.push_back(x);
           s.jobs.push_back(job("DEM envelope " + in_sample(seed, "") + "p=" + kpa_label(p) +
                                    " q/p=" + num(probe_q_ratio_[k]),
                                a, in_sample(seed, probe_folder(k)), quick_ ? 20.0 : 12.0 * directions_));
@@ -398,7 +398,9 @@ class RunCommand final : public soilprobe::cli::Command {
   double axial_strain_ = 0.05;
   double strain_rate_ = 5e-6;
   double alpha1_ = 1.0, alpha2_ = 1.0, dt_ratio_ = 0.01;
-  double hold_ = 200.0;
+  // A ramp of 100 t_s and a hold of 400 t_s pass the t0/2 check (2.3 %); a hold of 200 t_s
+  // after a 200 t_s ramp does not (8.4 %: the shear response is still growing).
+  double hold_ = 400.0, probe_alpha4_ = 200.0;
   double relax_strain_rate_ = 1e-8;
   double yield_q_ratio_ = 0.3;
   std::vector<double> probe_p_{160e3};
