@@ -246,11 +246,13 @@ class RunCommand final : public soilprobe::cli::Command {
     if (has_stage("sample") && have("yield")) {
       std::vector<std::string> a{"yield", "--state", in_sample(seeds.front(), "sample")};
       if (quick_) append(a, {"--directions", "4"});  // 12 ramps each: calibrate needs >= 10 points
-      // The yield point at q = yield_q_ratio p (the paper: 0.5, past this model's peak), 4
-      // reload directions of 3 relaxed ramps (12 points; the 24 x 12 default is ~300 relaxations).
+      // The yield point at q = yield_q_ratio p (the paper: 0.5, past this model's peak), unloaded
+      // by 0.05 p and reloaded by 0.15 p, so that the reload at 90 deg stays below the peak
+      // (q/p ~0.40; the default 0.1 / 0.3 from q = 0.3 p went past it and never relaxed), in 4
+      // directions of 3 relaxed ramps (12 points; the 24 x 12 default is ~300 relaxations).
       if (!quick_) {
-        for (auto& x : std::vector<std::string>{"--q", num(yield_q_ratio_ * 160e3), "--directions", "4",
-                                                "--increments", "3"})
+        for (auto& x : std::vector<std::string>{"--q", num(yield_q_ratio_ * 160e3), "--unload", "0.05", "--reload",
+                                                "0.15", "--directions", "4", "--increments", "3"})
           a.push_back(x);
       }
       for (auto& x : dem_quick_relaxation()) a.push_back(x);
@@ -402,7 +404,7 @@ class RunCommand final : public soilprobe::cli::Command {
   // after a 200 t_s ramp does not (8.4 %: the shear response is still growing).
   double hold_ = 400.0, probe_alpha4_ = 200.0;
   double relax_strain_rate_ = 1e-8;
-  double yield_q_ratio_ = 0.3;
+  double yield_q_ratio_ = 0.2;
   std::vector<double> probe_p_{160e3};
   // q = 0.3 p: the paper's 0.45 is past the peak of this model's samples (q/p ~0.40 at
   // 160 kPa, docs/dem-experiments.md), where no relaxation ends.
