@@ -249,10 +249,11 @@ class RunCommand final : public soilprobe::cli::Command {
       // The yield point at q = yield_q_ratio p (the paper: 0.5, past this model's peak), unloaded
       // by 0.05 p and reloaded by 0.15 p, so that the reload at 90 deg stays below the peak
       // (q/p ~0.40; the default 0.1 / 0.3 from q = 0.3 p went past it and never relaxed), in 4
-      // directions of 3 relaxed ramps (12 points; the 24 x 12 default is ~300 relaxations).
+      // directions of 9 relaxed ramps (10 points per reload curve, what calibrate's yield
+      // detection needs; the 24 x 12 default is ~300 relaxations).
       if (!quick_) {
         for (auto& x : std::vector<std::string>{"--q", num(yield_q_ratio_ * 160e3), "--unload", "0.05", "--reload",
-                                                "0.15", "--directions", "4", "--increments", "3"})
+                                                "0.15", "--directions", "4", "--increments", "9"})
           a.push_back(x);
       }
       for (auto& x : dem_quick_relaxation()) a.push_back(x);
