@@ -172,11 +172,17 @@ class RunCommand final : public soilprobe::cli::Command {
     // own loose settings.
     // Stairs and yield steps are >= 1e3 times a probe's increment: their relaxations stop at
     // 10x the probes' frame strain rate.
-    auto dem_common = [&](double strain_rate_factor = 1.0) -> std::vector<std::string> {
+    auto dem_control = [&]() -> std::vector<std::string> {
       if (quick_) return {};
-      return {"--alpha1", num(alpha1_), "--alpha2", num(alpha2_), "--dt-ratio", num(dt_ratio_),
-              "--relax-strain-rate", num(relax_strain_rate_ * strain_rate_factor), "--relax-wall", "1e-5",
-              "--relax-max", "20000"};
+      return {"--alpha1", num(alpha1_), "--alpha2", num(alpha2_), "--dt-ratio", num(dt_ratio_)};
+    };
+    auto dem_common = [&](double strain_rate_factor = 1.0) -> std::vector<std::string> {
+      std::vector<std::string> a = dem_control();
+      if (quick_) return a;
+      for (auto& x : std::vector<std::string>{"--relax-strain-rate", num(relax_strain_rate_ * strain_rate_factor),
+                                              "--relax-wall", "1e-5", "--relax-max", "20000"})
+        a.push_back(x);
+      return a;
     };
     Stage dem{"dem", {}, {"sample"}};
     const std::size_t dem_jobs = seeds.size() * (probe_p_.size() + lateral_.size()) + 2;
@@ -220,10 +226,10 @@ class RunCommand final : public soilprobe::cli::Command {
             append(a, {"--strain-rate", "1e-4", "--increments", "50", "--relax-max", "4000",
                        "--approach-alpha4", "200", "--alpha4", "100"});
           else
-            for (auto& x : std::vector<std::string>{"--strain-rate", num(strain_rate_), "--increments", "250",
-                                                    "--alpha1", num(alpha1_), "--alpha2", num(alpha2_),
-                                                    "--dt-ratio", num(dt_ratio_)})
+            for (auto& x : std::vector<std::string>{"--strain-rate", num(strain_rate_), "--increments", "250"})
               a.push_back(x);
+          // The damping times only: biaxial's approach keeps its own relaxation (above).
+          for (auto& x : dem_control()) a.push_back(x);
           s.jobs.push_back(job("DEM biaxial " + in_sample(seed, "") + "lateral=" + kpa_label(p), a,
                                in_sample(seed, "dem/biaxial/" + kpa_label(p)), quick_ ? 20.0 : 150.0));
         }
@@ -252,7 +258,7 @@ class RunCommand final : public soilprobe::cli::Command {
       // directions of 9 relaxed ramps (10 points per reload curve, what calibrate's yield
       // detection needs; the 24 x 12 default is ~300 relaxations).
       if (!quick_) {
-        for (auto& x : std::vector<std::string>{"--q", num(yield_q_ratio_ * 160e3), "--unload", "0.05", "--reload",
+        for (auto& x : std::vector<std::string>{"--p", "160e3", "--q", num(yield_q_ratio_ * 160e3), "--unload", "0.05", "--reload",
                                                 "0.15", "--directions", "4", "--increments", "9"})
           a.push_back(x);
       }

@@ -20,14 +20,13 @@ void advance_observed(Simulation& sim, double t_end, const StepObserver& observe
 RelaxationResult relax_to_equilibrium(Simulation& sim, const EquilibriumCriterion& c,
                                       const StepObserver& observer) {
   if (!(c.check_interval_ratio > 0) || !(c.max_time_ratio > 0) || !(c.kinetic_ratio > 0) ||
-      !(c.unbalanced_ratio > 0) || !(c.wall_stress_tolerance > 0))
-    throw InputError("equilibrium criterion: every ratio and time must be > 0");
+      !(c.unbalanced_ratio > 0) || !(c.wall_stress_tolerance > 0) || !(c.strain_rate >= 0) ||
+      !std::isfinite(c.strain_rate))
+    throw InputError("equilibrium criterion: every ratio and time must be > 0 (strain_rate >= 0)");
   const double ts = sim.parameters().t_s();
   const double t_start = sim.time();
   const std::int64_t s_start = sim.step_count();
   const double t_max = t_start + c.max_time_ratio * ts;
-  if (!(c.strain_rate >= 0) || !std::isfinite(c.strain_rate))
-    throw InputError("equilibrium criterion: strain_rate must be >= 0 (0: not used)");
   RelaxationResult r;
   double w0 = sim.width(), h0 = sim.height(), t0 = sim.time();
   while (sim.time() < t_max) {
@@ -37,7 +36,7 @@ RelaxationResult relax_to_equilibrium(Simulation& sim, const EquilibriumCriterio
     if (c.strain_rate > 0) {
       const double w = sim.width(), h = sim.height();
       const double rate = std::max(std::abs(w - w0) / w0, std::abs(h - h0) / h0) / ((sim.time() - t0) / ts);
-      r.measures.frame_strain_rate = rate;
+      r.frame_strain_rate = rate;
       at_rest = r.measures.contacts > 0 && rate <= c.strain_rate &&
                 r.measures.max_wall_stress_error <= c.wall_stress_tolerance;
       w0 = w;

@@ -41,6 +41,7 @@ struct RelaxationResult {
   double duration = 0.0;  ///< simulated time spent [s]
   std::int64_t steps = 0;
   EquilibriumMeasures measures;
+  double frame_strain_rate = 0.0;  ///< per t_s over the last check (strain-rate criterion only)
 };
 
 /// Called now and then with the simulation (for progress displays and checkpoints).

@@ -73,7 +73,7 @@ RelaxationOutcome relax(Simulation& sim, const RelaxationCriterion& c,
   out.duration = r.duration;
   out.steps = r.steps;
   out.ratios = relaxation_ratios(sim);
-  out.ratios.frame_strain_rate = r.measures.frame_strain_rate;
+  out.ratios.frame_strain_rate = r.frame_strain_rate;
   return out;
 }
 

@@ -93,9 +93,6 @@ struct EquilibriumMeasures {
   /// |F|^2 / (2 k_n) [J/m] (a contact of stiffness ~k_n carrying F stores ~F^2/2k_n).
   double elastic_energy_scale = 0.0;
   int contacts = 0;
-  /// Frame strain per t_s over the last check interval (set by relax_to_equilibrium with a
-  /// strain-rate criterion; 0 otherwise).
-  double frame_strain_rate = 0.0;
 
   /// kinetic_energy / elastic_energy_scale (infinity without contacts).
   double kinetic_ratio() const;

@@ -33,18 +33,19 @@ loading::StressPoint wall_stress_point(const Simulation& sim) {
   return loading::StressPoint::from_axial_lateral(sim.wall_stress(Axis::Y), sim.wall_stress(Axis::X));
 }
 
-LoadingRecord ramp_and_relax(Simulation& sim, const loading::StressPoint& target,
-                             const LoadingSettings& settings, const std::string& what,
-                             const StepObserver& observer) {
-  settings.validate(what);
-  settings.relaxation.validate(what);
+namespace {
+
+// The smooth ramp of the wall stresses from what the axes demand now to `target`, over
+// t0/2 = alpha4 t_s / 2 (the shared first half of ramp_and_relax and ramp_and_hold).
+LoadingRecord smooth_ramp_to(Simulation& sim, const loading::StressPoint& target, double alpha4,
+                             const std::string& what, const StepObserver& observer) {
   if (!(target.sigma_l_Pa() > 0.0) || !(target.sigma_a_Pa() > 0.0))
     throw InputError(what + ": target stress (p, q) = (" + std::to_string(target.p_Pa) + ", " +
                      std::to_string(target.q_Pa) +
                      ") Pa has a non-compressive principal stress; need |q| < p");
   LoadingRecord rec;
-  const double t0 = settings.alpha4 * sim.parameters().t_s();
-  std::int64_t s0 = sim.step_count();
+  const double t0 = alpha4 * sim.parameters().t_s();
+  const std::int64_t s0 = sim.step_count();
   const double time0 = sim.time();
   // From the stress each axis demands now (a displacement-controlled axis: the stress its
   // walls feel), so that the load is continuous.
@@ -59,6 +60,31 @@ LoadingRecord ramp_and_relax(Simulation& sim, const loading::StressPoint& target
   }
   rec.ramp_time_s = sim.time() - time0;
   rec.ramp_steps = static_cast<long>(sim.step_count() - s0);
+  return rec;
+}
+
+}  // namespace
+
+LoadingRecord ramp_and_hold(Simulation& sim, const loading::StressPoint& target, double alpha4,
+                            double hold_ratio, const std::string& what, const StepObserver& observer) {
+  if (!(alpha4 > 0.0) || !(hold_ratio >= 0.0) || !std::isfinite(alpha4 + hold_ratio))
+    throw InputError(what + ": the ramp's alpha4 must be > 0 and the hold >= 0 (t_s)");
+  LoadingRecord rec = smooth_ramp_to(sim, target, alpha4, what, observer);
+  const double time1 = sim.time();
+  const std::int64_t s1 = sim.step_count();
+  sim.advance_to(time1 + hold_ratio * sim.parameters().t_s());
+  rec.relax_time_s = sim.time() - time1;
+  rec.relax_steps = static_cast<long>(sim.step_count() - s1);
+  rec.converged = true;  // nothing to converge: a fixed duration
+  return rec;
+}
+
+LoadingRecord ramp_and_relax(Simulation& sim, const loading::StressPoint& target,
+                             const LoadingSettings& settings, const std::string& what,
+                             const StepObserver& observer) {
+  settings.validate(what);
+  settings.relaxation.validate(what);
+  LoadingRecord rec = smooth_ramp_to(sim, target, settings.alpha4, what, observer);
   const RelaxationOutcome r = relax(sim, settings.relaxation, observer);
   rec.relax_time_s = r.duration;
   rec.relax_steps = static_cast<long>(r.steps);

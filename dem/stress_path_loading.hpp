@@ -53,6 +53,12 @@ LoadingRecord ramp_and_relax(Simulation& sim, const loading::StressPoint& target
                              const LoadingSettings& settings, const std::string& what,
                              const StepObserver& observer = {});
 
+/// The same smooth ramp (t0 = alpha4 t_s), then hold_ratio t_s at `target`, whatever the
+/// state does (the fixed duration of a drift-corrected probe, dem/stress_probe.hpp). The
+/// hold counts as the record's relaxation.
+LoadingRecord ramp_and_hold(Simulation& sim, const loading::StressPoint& target, double alpha4,
+                            double hold_ratio, const std::string& what, const StepObserver& observer = {});
+
 /// From the current (any) state to `target` along the vocabulary's route: isotropic to
 /// p = target.p - target.q, then at constant lateral stress to target. Legs of zero length
 /// are skipped; a sample already at `target` is only relaxed.

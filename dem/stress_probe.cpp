@@ -92,30 +92,17 @@ ProbeResponse run_probe(const Simulation& start, double amplitude, double theta_
   const Rve rve(sim, centre, settings.rve_diameter_ell * sim.parameters().ell);
   const Eigen::Matrix2d sigma0 = rve.stress(sim);
 
-  ProbeSettings s = settings;
-  const double tight = settings.wall_fraction_of_increment * amplitude;
-  s.loading.relaxation.wall_stress_tolerance =
-      std::min(s.loading.relaxation.wall_stress_tolerance, tight);
   const loading::StressPoint target{at.p_Pa + r.dp_Pa, at.q_Pa + r.dq_Pa};
   char what[96];
   std::snprintf(what, sizeof what, "probe theta = %.1f deg", r.theta_deg);
   if (settings.hold_ratio > 0.0) {
     // The ramp, then the hold at the target; no relaxation criterion (file comment).
-    const double ts = sim.parameters().t_s();
-    const double t_ramp = 0.5 * settings.loading.alpha4 * ts;
-    const double time0 = sim.time();
-    const std::int64_t s0 = sim.step_count();
-    sim.set_axis_control(Axis::X, AxisControl::smooth_ramp(at.sigma_l_Pa(), target.sigma_l_Pa(), time0, t_ramp));
-    sim.set_axis_control(Axis::Y, AxisControl::smooth_ramp(at.sigma_a_Pa(), target.sigma_a_Pa(), time0, t_ramp));
-    sim.advance_to(time0 + t_ramp);
-    r.cost.ramp_time_s = sim.time() - time0;
-    r.cost.ramp_steps = static_cast<long>(sim.step_count() - s0);
-    const std::int64_t s1 = sim.step_count();
-    sim.advance_to(time0 + t_ramp + settings.hold_ratio * ts);
-    r.cost.relax_time_s = sim.time() - time0 - r.cost.ramp_time_s;
-    r.cost.relax_steps = static_cast<long>(sim.step_count() - s1);
-    r.cost.converged = true;  // nothing to converge: a fixed duration
+    r.cost = ramp_and_hold(sim, target, settings.loading.alpha4, settings.hold_ratio, what);
   } else {
+    ProbeSettings s = settings;
+    const double tight = settings.wall_fraction_of_increment * amplitude;
+    s.loading.relaxation.wall_stress_tolerance =
+        std::min(s.loading.relaxation.wall_stress_tolerance, tight);
     r.cost = ramp_and_relax(sim, target, s.loading, what);
   }
 
