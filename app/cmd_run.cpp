@@ -113,6 +113,11 @@ class RunCommand final : public soilprobe::cli::Command {
                                                          std::max<std::size_t>(1, jobs)));
     };
     // A job's key holds the fingerprints of the code its subcommand (args[0]) runs.
+    // Job costs (Pipeline::Job::cost: the time-left estimate and the longest-first start
+    // order) are the seconds the default run's jobs took on the idle 2-core machine
+    // (docs/pipeline.md, 16 Dec 2026), the DEM ones scaled by the number of grains (the cost
+    // of a DEM step grows about linearly with N).
+    const double per_grain = n_ / 400.0;
     auto job = [&](std::string label, std::vector<std::string> args, fs::path out, double cost) {
       std::vector<std::string> code = soilprobe::subcommand_code(args.front());
       args.insert(args.begin() + 1, config_args_.begin(), config_args_.end());
@@ -149,7 +154,7 @@ class RunCommand final : public soilprobe::cli::Command {
                                    "--threads", cores_per_job(seeds.size())};
         if (quick_) a.push_back("--quick");
         s.jobs.push_back(job("sample n=" + std::to_string(n_) + " seed=" + std::to_string(seed), a,
-                             in_sample(seed, "sample"), quick_ ? 30.0 : 1200.0));
+                             in_sample(seed, "sample"), quick_ ? 30.0 : 240.0 * per_grain));
       }
       add(std::move(s));
     }
@@ -206,7 +211,8 @@ class RunCommand final : public soilprobe::cli::Command {
               a.push_back(x);
           s.jobs.push_back(job("DEM envelope " + in_sample(seed, "") + "p=" + kpa_label(p) +
                                    " q/p=" + num(probe_q_ratio_[k]),
-                               a, in_sample(seed, probe_folder(k)), quick_ ? 20.0 : 12.0 * directions_));
+                               a, in_sample(seed, probe_folder(k)),
+                               quick_ ? 20.0 : (260.0 + 6.8 * (directions_ + 1)) * per_grain));
         }
     }
     if (has_stage("sample") && have("biaxial")) {
@@ -231,7 +237,8 @@ class RunCommand final : public soilprobe::cli::Command {
           // The damping times only: biaxial's approach keeps its own relaxation (above).
           for (auto& x : dem_control()) a.push_back(x);
           s.jobs.push_back(job("DEM biaxial " + in_sample(seed, "") + "lateral=" + kpa_label(p), a,
-                               in_sample(seed, "dem/biaxial/" + kpa_label(p)), quick_ ? 20.0 : 150.0));
+                               in_sample(seed, "dem/biaxial/" + kpa_label(p)),
+                               quick_ ? 20.0 : 130.0 * per_grain * (axial_strain_ / 0.05) * (5e-6 / strain_rate_)));
         }
     }
     // Stairs and yield (on the first sample) use the option names of `soilprobe drive`'s
@@ -246,7 +253,7 @@ class RunCommand final : public soilprobe::cli::Command {
       for (auto& x : dem_common(10.0)) a.push_back(x);
       append(a, {"--workers"});
       a.push_back(cores_per_job(dem_jobs));
-      dem.jobs.push_back(job("DEM stair paths", a, in_sample(seeds.front(), "dem/stairs"), quick_ ? 20.0 : 300.0));
+      dem.jobs.push_back(job("DEM stair paths", a, in_sample(seeds.front(), "dem/stairs"), quick_ ? 20.0 : 230.0 * per_grain));
       dem_stairs = true;
     }
     if (has_stage("sample") && have("yield")) {
@@ -266,7 +273,7 @@ class RunCommand final : public soilprobe::cli::Command {
       for (auto& x : dem_common(10.0)) a.push_back(x);
       append(a, {"--workers"});
       a.push_back(cores_per_job(dem_jobs));
-      dem.jobs.push_back(job("DEM yield probing", a, in_sample(seeds.front(), "dem/yield"), quick_ ? 20.0 : 300.0));
+      dem.jobs.push_back(job("DEM yield probing", a, in_sample(seeds.front(), "dem/yield"), quick_ ? 20.0 : 390.0 * per_grain));
       dem_yield = true;
     }
     add(std::move(dem));
@@ -293,7 +300,7 @@ class RunCommand final : public soilprobe::cli::Command {
       }
       if (dem_stairs) a.insert(a.end(), {"--stairs", in_sample(seeds.front(), "dem/stairs/stairs.csv")});
       if (dem_yield) a.insert(a.end(), {"--yield", in_sample(seeds.front(), "dem/yield/yield.csv")});
-      add({"calibrate", {job("calibration", a, "calibration", quick_ ? 20.0 : 60.0)},
+      add({"calibrate", {job("calibration", a, "calibration", quick_ ? 20.0 : 25.0)},
            deps({"dem"})});
     }
     const bool calibrated = has_stage("calibrate");
@@ -331,7 +338,7 @@ class RunCommand final : public soilprobe::cli::Command {
           for (auto& x : std::vector<std::string>{"--nx", "4", "--ny", "8", "--steps", "40", "--no-vtu"})
             a.push_back(x);
         s.jobs.push_back(job("FE " + law + " lateral=" + kpa_label(p), a,
-                             "fem/" + law_folder(law) + "/" + kpa_label(p), quick_ ? 5.0 : 60.0));
+                             "fem/" + law_folder(law) + "/" + kpa_label(p), quick_ ? 5.0 : 13.0));
       }
       add(std::move(s));
     }

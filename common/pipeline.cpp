@@ -202,6 +202,11 @@ std::vector<StageReport> Pipeline::run(int workers) {
         todo.push_back(&job);
       }
     }
+    // Longest first (by the cost guesses; equal costs keep their order): with more jobs than
+    // workers this is the classic LPT schedule, and a long job that started last would
+    // otherwise run alone on one worker while the others idle.
+    std::stable_sort(todo.begin(), todo.end(),
+                     [](const Job* a, const Job* b) { return a->cost > b->cost; });
     spdlog::info("stage {}/{} '{}': {} job(s) to run, {} up to date", stage_no, stages_.size(),
                  stage.name, todo.size(), rep.jobs_skipped);
 

@@ -17,7 +17,8 @@
 //    unfinished job;
 //  * a job that fails stops the pipeline after the running jobs end; what finished stays
 //    finished (and is skipped next time).
-// Jobs of one stage run in parallel on `workers` processes. Progress per stage and overall,
+// Jobs of one stage run in parallel on `workers` processes, the longest (Job::cost) first.
+// Progress per stage and overall,
 // with an estimate of the time left, goes to the log.
 #pragma once
 
@@ -34,7 +35,7 @@ struct Job {
   std::string label;              ///< e.g. "biaxial lateral=160kPa"
   std::vector<std::string> args;  ///< subcommand and options, without --out
   std::filesystem::path out;      ///< relative to the run folder
-  double cost = 1.0;              ///< expected seconds (a guess) for the time-left estimate
+  double cost = 1.0;              ///< expected seconds (a guess): time-left estimate, start order
   /// Files outside the run folder whose content the job reads (e.g. the configuration):
   /// their checksums are part of the job's key.
   std::vector<std::filesystem::path> input_files;

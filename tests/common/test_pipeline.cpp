@@ -154,6 +154,22 @@ TEST(Pipeline, AFailedJobStopsTheRunAndTheRerunResumes) {
   EXPECT_EQ(f.calls("b1"), 1);
 }
 
+TEST(Pipeline, TheLongestJobsOfAStageStartFirst) {
+  Fixture f;
+  Pipeline p(f.root, f.exe, f.fingerprints());
+  p.add_stage({"s",
+               {{"short", {"short", "1"}, "s/1", 1.0, {}, {"common"}},
+                {"long", {"long", "2"}, "s/2", 50.0, {}, {"common"}},
+                {"middle", {"middle", "3"}, "s/3", 5.0, {}, {"common"}},
+                {"short2", {"short2", "4"}, "s/4", 1.0, {}, {"common"}}},
+               {}});
+  p.run(1);
+  std::ifstream in(f.root / "calls.txt");
+  std::vector<std::string> order;
+  for (std::string line; std::getline(in, line);) order.push_back(line);
+  EXPECT_EQ(order, (std::vector<std::string>{"long", "middle", "short", "short2"}));
+}
+
 TEST(Pipeline, UnknownDependencyIsRejected) {
   Fixture f;
   Pipeline p(f.root, f.exe, f.fingerprints());
