@@ -135,8 +135,10 @@ class StairsCommand final : public cli::Command {
     const app::MpiSession& mpi = app::MpiSession::get();
     const bool writer = mpi.rank() == 0;
     auto campaign = [&](const dem::StairSettings& s, const std::string& sub, bool& complete) {
+      // Not the step list: every path is a run named by its stairs count (dem::run_stairs), so
+      // adding a step size computes that path only.
       const nlohmann::json key = {{"start", start_fp}, {"settings", s.to_json()},
-                                  {"extent_Pa", prog.extent_Pa}, {"steps_Pa", prog.steps_Pa}};
+                                  {"extent_Pa", prog.extent_Pa}};
       const dem::Campaign c(ctx.out / sub, sha256_hex(key.dump()));
       const int total = static_cast<int>(prog.steps_Pa.size()) + 1;
       Progress progress("stairs " + sub, total);

@@ -1,5 +1,6 @@
 #include "dem/stair_test.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -117,9 +118,18 @@ std::vector<StairPathResult> run_stairs(const Simulation& start, const loading::
   settings.validate("stairs");
   std::vector<CampaignRun> runs;
   runs.push_back({"reference", [&] { return run_reference_path(start, prog, settings).to_json(); }});
-  for (std::size_t k = 0; k < prog.steps_Pa.size(); ++k) {
-    const double step = prog.steps_Pa[k];
-    runs.push_back({Campaign::numbered_key("stairs_", k, 2), [&start, &prog, &settings, step] {
+  // A stair path is named by its number of stairs (the step it walks is extent / stairs), not
+  // by its place in the list: a campaign extended by smaller steps reuses the paths it has.
+  std::vector<int> named;
+  for (double step : prog.steps_Pa) {
+    const int stairs = prog.stairs(step);
+    if (std::find(named.begin(), named.end(), stairs) != named.end())
+      throw InputError("stairs: two step sizes give the same " + std::to_string(stairs) +
+                       " stairs over the extent " + std::to_string(prog.extent_Pa) +
+                       " Pa; give distinct steps");
+    named.push_back(stairs);
+    runs.push_back({Campaign::numbered_key("stairs_", static_cast<std::size_t>(stairs), 4),
+                    [&start, &prog, &settings, step] {
                       return run_stair_path(start, prog, step, settings).to_json();
                     }});
   }

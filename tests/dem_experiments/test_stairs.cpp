@@ -11,6 +11,7 @@
 
 #include "calibration/superposition.hpp"
 #include "common/biaxial_summary.hpp"
+#include "common/error.hpp"
 #include "common/conventions.hpp"
 #include "dem/stair_test.hpp"
 #include "dem/yield_probe.hpp"
@@ -118,5 +119,22 @@ TEST(StairTest, PathsFollowTheProgramAndTheCampaignResumes) {
   EXPECT_EQ(again.computed, 0);
   ASSERT_EQ(reused.size(), 3u);
   EXPECT_EQ(reused[2].rows.back().gamma, paths[2].rows.back().gamma);
+
+  // The paths are named by their stairs count, not their place in the list: the steps in
+  // another order (or a list extended by a new step) reuse what is there.
+  loading::StairPath reordered = prog;
+  reordered.steps_Pa = {0.5 * prog.extent_Pa, prog.extent_Pa};
+  CampaignReport swapped;
+  const auto by_name = run_stairs(start, reordered, settings, campaign, o, &swapped);
+  EXPECT_EQ(swapped.reused, 3);
+  EXPECT_EQ(swapped.computed, 0);
+  ASSERT_EQ(by_name.size(), 3u);
+  EXPECT_EQ(by_name[1].stairs, 2);
+  EXPECT_EQ(by_name[1].rows.back().gamma, paths[2].rows.back().gamma);
+  EXPECT_EQ(by_name[2].rows.back().gamma, paths[1].rows.back().gamma);
+  // Two steps that walk the same stairs are one path given twice: refused.
+  loading::StairPath twice = prog;
+  twice.steps_Pa = {prog.extent_Pa, 0.9 * prog.extent_Pa};
+  EXPECT_THROW(run_stairs(start, twice, settings, campaign, o, nullptr), soilprobe::InputError);
 }
 
