@@ -2,6 +2,7 @@
 // rebuild. The lead quotes BM_ConvexOverlap's time per contact evaluation.
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <vector>
 
 #include "dem/broad_phase.hpp"
@@ -65,6 +66,30 @@ void BM_ConvexOverlap(benchmark::State& state) {
   state.counters["contacts_in_set"] = static_cast<double>(n);
 }
 BENCHMARK(BM_ConvexOverlap);
+
+// The same contacts in a random order that never repeats within the predictor's reach: a
+// DEM step evaluates its contacts in the same order every step, and a branch predictor
+// that remembers long histories learns the whole sequence of ~1000 contacts (N = 400) but
+// not of ~5000 (N = 1600). The difference to BM_ConvexOverlap is what that learning is
+// worth, the reason BM_DemStep's cost per contact jumps between N = 400 and 1600 and then
+// stays flat (docs/dem-engine.md, "Performance").
+void BM_ConvexOverlapShuffled(benchmark::State& state) {
+  const ContactSet& s = voronoi_contacts();
+  const std::size_t n = s.a.size();
+  std::vector<std::uint32_t> order(1u << 20);
+  soilprobe::dem::Random rng(7);
+  for (auto& k : order) k = static_cast<std::uint32_t>(rng.uniform(0.0, static_cast<double>(n))) % n;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = order[i];
+    const auto o = soilprobe::dem::convex_overlap(s.a[k].data(), static_cast<int>(s.a[k].size()),
+                                                  s.b[k].data(), static_cast<int>(s.b[k].size()));
+    benchmark::DoNotOptimize(o);
+    if (++i == order.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ConvexOverlapShuffled);
 
 // A miss that survives the bounding-circle test but not the bounding boxes (a typical
 // skin candidate).

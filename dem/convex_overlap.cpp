@@ -107,7 +107,10 @@ Eigen::Vector2d ConvexOverlap::normal() const {
   return Eigen::Vector2d(contact_line.y() / len, -contact_line.x() / len);
 }
 
-PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n) {
+namespace {
+
+// The box, vertex average and magnitude: the part of the bounds that moves with the polygon.
+PolygonBounds box_and_average(const Eigen::Vector2d* v, int n) {
   PolygonBounds r;
   r.lo_x = r.hi_x = v[0].x();
   r.lo_y = r.hi_y = v[0].y();
@@ -119,12 +122,26 @@ PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n) {
     sx += x, sy += y;
   }
   r.cx = sx / n, r.cy = sy / n;
+  r.magnitude = std::max({std::abs(r.lo_x), std::abs(r.hi_x), std::abs(r.lo_y), std::abs(r.hi_y)});
+  return r;
+}
+
+}  // namespace
+
+PolygonBounds rigid_polygon_bounds(const Eigen::Vector2d* v, int n, double radius) {
+  PolygonBounds r = box_and_average(v, n);
+  r.r = radius;
+  r.r2 = radius * radius;
+  return r;
+}
+
+PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n) {
+  PolygonBounds r = box_and_average(v, n);
   for (int k = 0; k < n; ++k) {
     const double dx = v[k].x() - r.cx, dy = v[k].y() - r.cy;
     r.r2 = std::max(r.r2, dx * dx + dy * dy);
   }
   r.r = std::sqrt(r.r2);
-  r.magnitude = std::max({std::abs(r.lo_x), std::abs(r.hi_x), std::abs(r.lo_y), std::abs(r.hi_y)});
   return r;
 }
 

@@ -101,6 +101,13 @@ struct PolygonBounds {
 /// The bounds of a placed polygon (n >= 1 vertices).
 PolygonBounds polygon_bounds(const Eigen::Vector2d* v, int n);
 
+/// The same for a polygon placed by a rigid motion whose vertex radius r (the largest vertex
+/// distance from the vertex average, polygon_bounds(body vertices).r) is known: distances
+/// do not change under a rotation, so the hot loop skips the second pass and its sqrt. The
+/// placed radius differs from r by rounding only (a few ulps of the coordinates), far inside
+/// the margin the narrow phase adds to r.
+PolygonBounds rigid_polygon_bounds(const Eigen::Vector2d* v, int n, double r);
+
 /// The overlap of two counter-clockwise convex polygons a (na vertices) and b (nb vertices)
 /// in world coordinates. Preconditions (checked, InputError): 3 <= na, nb <=
 /// kMaxPolygonVertices. Convexity and orientation are the caller's contract (shapes from

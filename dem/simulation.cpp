@@ -126,6 +126,11 @@ void Simulation::init_derived() {
               body_vertices_.begin() + vertex_offset_[k]);
   positions_.resize(n);
   bounds_.resize(n);
+  vertex_radius_.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    vertex_radius_[k] = polygon_bounds(&body_vertices_[static_cast<std::size_t>(vertex_offset_[k])],
+                                       vertex_offset_[k + 1] - vertex_offset_[k])
+                            .r;
   particle_wall_reaction_.assign(n, {0, 0, 0, 0});
   net_force_.assign(n, Eigen::Vector3d::Zero());
 }
@@ -533,7 +538,7 @@ void Simulation::step_phases(StepFlags& flags) {
     const int nv = vertex_offset_[k + 1] - vertex_offset_[k];
     Eigen::Vector2d* v = &world_vertices_[o];
     place_vertices(&body_vertices_[o], nv, positions_[k], r0[3 * k + 2], v);
-    bounds_[k] = polygon_bounds(v, nv);
+    bounds_[k] = rigid_polygon_bounds(v, nv, vertex_radius_[k]);
   }
 
   // 4. Every candidate pair into its own slot.

@@ -270,6 +270,7 @@ class Simulation {
   BroadPhase broad_;
   std::vector<Eigen::Vector2d> positions_;  // predicted centroids (broad phase input)
   std::vector<PolygonBounds> bounds_;       // of the placed polygons (narrow phase input)
+  std::vector<double> vertex_radius_;       // largest vertex distance from the vertex average
   Eigen::Vector2d x_cm_ = Eigen::Vector2d::Zero();  // centre of mass at the predicted state
   std::vector<Slot> slots_;                 // one per candidate pair, sorted (i, j)
   std::vector<SlotForce> slot_force_;       // parallel to slots_
