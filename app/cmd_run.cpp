@@ -59,10 +59,10 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("n", n_, "number of polygons of the sample", 4, 1000000);
     o.add("seed", seed_, "random seed of the (first) sample");
     o.add("samples", samples_, "number of samples (seeds seed, seed+1, ...), each with every DEM test", 1, 1000);
-    o.add("lateral", lateral_, "lateral pressures of the biaxial tests [Pa]");
+    o.add("lateral", lateral_, "lateral pressures of the biaxial tests [Pa]")->delimiter(',');
     o.add("axial-strain", axial_strain_, "final axial strain of the biaxial tests", 1e-6, 0.5);
-    o.add("probe-p", probe_p_, "pressures p of the probe states [Pa]");
-    o.add("probe-q-ratio", probe_q_ratio_, "stress ratios q/p of the probe states (one per p)");
+    o.add("probe-p", probe_p_, "pressures p of the probe states [Pa]")->delimiter(',');
+    o.add("probe-q-ratio", probe_q_ratio_, "stress ratios q/p of the probe states (one per p)")->delimiter(',');
     o.add("directions", directions_, "probe directions per envelope", 4, 720);
     o.add("amplitude", amplitude_, "probe amplitude relative to p", 1e-9, 0.1);
     o.add("strain-rate", strain_rate_, "axial strain rate of the DEM biaxial tests per t_s", 1e-12, 1e-2);
@@ -71,10 +71,11 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("dt-ratio", dt_ratio_, "time step dt/t_s of the DEM experiments", 1e-9, 1.0);
     o.add("hold", hold_, "hold of the drift-corrected probes [t_s] (0: relax each probe instead)", 0.0, 1e9);
     o.add("probe-alpha4", probe_alpha4_, "loading time t0/t_s of a probe ramp (the ramp lasts t0/2)", 1e-3, 1e9);
+    o.add("stair-steps", stair_steps_, "step sizes of the DEM stair paths, relative to p0 = 640 kPa")->delimiter(',');
     o.add("yield-q-ratio", yield_q_ratio_, "q/p of the yield point of the yield probing (at p = 160 kPa)", 0.0, 0.99);
     o.add("relax-strain-rate", relax_strain_rate_,
           "relaxation of the DEM experiments: frame strain rate per t_s at which the sample is at rest", 0.0, 1.0);
-    o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo");
+    o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo")->delimiter(',');
     o.add("workers", workers_, "runs at the same time (processes)", 1, 256);
     o.flag("no-fem", no_fem_, "skip the FE stage");
     o.add("heartbeat", heartbeat_, "seconds between progress lines while jobs run", 0.1, 86400.0);
@@ -245,15 +246,22 @@ class RunCommand final : public soilprobe::cli::Command {
     // stairs/yield programs.
     if (has_stage("sample") && have("stairs")) {
       std::vector<std::string> a{"stairs", "--state", in_sample(seeds.front(), "sample")};
-      // Three step sizes and a 4-ramp reference (each step a relaxation of ~2000 t_s at N = 400;
-      // the six default sizes cost 150 of them): set them in [stairs] of a config file.
-      append(a, {"--steps", "0.4,0.2,0.1"});
+      // Three step sizes by default and a 4-ramp reference (228 s at N = 400; the series down
+      // to 0.01 p0 costs 20 min of CPU, docs/dem-experiments.md): --stair-steps.
+      std::string steps;
+      for (double x : stair_steps_) steps += (steps.empty() ? "" : ",") + num(x);
+      append(a, {"--steps"});
+      a.push_back(steps);
       if (!quick_) append(a, {"--reference-increments", "4"});
       for (auto& x : dem_quick_relaxation()) a.push_back(x);
       for (auto& x : dem_common(10.0)) a.push_back(x);
       append(a, {"--workers"});
       a.push_back(cores_per_job(dem_jobs));
-      dem.jobs.push_back(job("DEM stair paths", a, in_sample(seeds.front(), "dem/stairs"), quick_ ? 20.0 : 230.0 * per_grain));
+      // (cost: ~60 s per path and ~12 s per stair beyond the first, 16 Dec 2026 at N = 400)
+      double stair_cost = 0.0;
+      for (double x : stair_steps_) stair_cost += 60.0 + 12.0 * std::max(0.0, 0.4 / x - 1.0);
+      dem.jobs.push_back(job("DEM stair paths", a, in_sample(seeds.front(), "dem/stairs"),
+                             quick_ ? 20.0 : stair_cost * per_grain));
       dem_stairs = true;
     }
     if (has_stage("sample") && have("yield")) {
@@ -401,6 +409,12 @@ class RunCommand final : public soilprobe::cli::Command {
       if (!(r >= 0 && r < 1))
         throw soilprobe::InputError("option --probe-q-ratio: expected 0 <= q/p < 1, got " + num(r));
     if (laws_.empty()) throw soilprobe::InputError("option --laws: expected at least one law");
+    if (stair_steps_.empty())
+      throw soilprobe::InputError("option --stair-steps: expected at least one step size");
+    for (double x : stair_steps_)
+      if (!(x > 0 && x <= 0.4))
+        throw soilprobe::InputError("option --stair-steps: expected step sizes in (0, 0.4] (relative to p0, "
+                                    "the stairs' extent is 0.4 p0), got " + num(x));
   }
   std::string probe_folder(std::size_t k) const {
     return "dem/probe/p" + kpa_label(probe_p_[k]) + "_qp" + num(probe_q_ratio_[k]);
@@ -419,6 +433,7 @@ class RunCommand final : public soilprobe::cli::Command {
   double hold_ = 400.0, probe_alpha4_ = 200.0;
   double relax_strain_rate_ = 1e-8;
   double yield_q_ratio_ = 0.2;
+  std::vector<double> stair_steps_{0.4, 0.2, 0.1};
   std::vector<double> probe_p_{160e3};
   // q = 0.3 p: the paper's 0.45 is past the peak of this model's samples (q/p ~0.40 at
   // 160 kPa, docs/dem-experiments.md), where no relaxation ends.

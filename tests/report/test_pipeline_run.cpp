@@ -99,3 +99,14 @@ TEST(PipelineRun, QuickRunIsKilledResumedAndThenUpToDate) {
   EXPECT_NE(third.output.find("(0 jobs run,"), std::string::npos) << third.output;
   EXPECT_EQ(fs::last_write_time(report), report_before);
 }
+
+// Bad options of the pipeline stop it before any job starts, naming the option.
+TEST(PipelineRun, ABadStairStepIsRefusedBeforeAnyJob) {
+  const fs::path dir = fresh_dir("pipeline_bad_steps");
+  const auto r = run_shell(soilprobe_exe() + " run --stair-steps 0.2,0.8 --out " + (dir / "run").string() +
+                           " 2>&1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--stair-steps"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0.8"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run" / "sample")) << "no job may have started";
+}
