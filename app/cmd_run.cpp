@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include "common/cli.hpp"
@@ -90,10 +91,13 @@ class RunCommand final : public soilprobe::cli::Command {
     });
     pipe.set_heartbeat(heartbeat_);
     config_args_.clear();
-    std::vector<fs::path> inputs;
+    // Every job gets the configuration file too (its own table [subcommand] and the top-level
+    // keys); its key holds what it reads of the file (cli::config_digest), not the whole file,
+    // so a changed [run] key reruns only the jobs whose command line it changes.
+    std::optional<fs::path> config_file;
     if (ctx.config_file) {
-      config_args_ = {"--config", fs::absolute(*ctx.config_file).string()};
-      inputs.push_back(fs::absolute(*ctx.config_file));
+      config_file = fs::absolute(*ctx.config_file);
+      config_args_ = {"--config", config_file->string()};
     }
     std::set<std::string> available;
     for (const auto& c : soilprobe::cli::make_commands()) available.insert(c->name());
@@ -121,8 +125,9 @@ class RunCommand final : public soilprobe::cli::Command {
     const double per_grain = n_ / 400.0;
     auto job = [&](std::string label, std::vector<std::string> args, fs::path out, double cost) {
       std::vector<std::string> code = soilprobe::subcommand_code(args.front());
+      std::string config = config_file ? soilprobe::cli::config_digest(*config_file, args.front()) : "";
       args.insert(args.begin() + 1, config_args_.begin(), config_args_.end());
-      return Job{std::move(label), std::move(args), std::move(out), cost, inputs, std::move(code)};
+      return Job{std::move(label), std::move(args), std::move(out), cost, {}, std::move(code), std::move(config)};
     };
     std::vector<std::string> done_stages;
     auto add = [&](Stage s) {
@@ -210,10 +215,13 @@ class RunCommand final : public soilprobe::cli::Command {
           if (!quick_)
             for (auto& x : std::vector<std::string>{"--hold", num(hold_), "--alpha4", num(probe_alpha4_)})
               a.push_back(x);
+          // (cost: the approach ~260 s, then 6.8 s per probe per 500 t_s of ramp and hold)
           s.jobs.push_back(job("DEM envelope " + in_sample(seed, "") + "p=" + kpa_label(p) +
                                    " q/p=" + num(probe_q_ratio_[k]),
                                a, in_sample(seed, probe_folder(k)),
-                               quick_ ? 20.0 : (260.0 + 6.8 * (directions_ + 1)) * per_grain));
+                               quick_ ? 20.0
+                                      : (260.0 + 6.8 * (probe_alpha4_ / 2 + hold_) / 500.0 * (directions_ + 1)) *
+                                            per_grain));
         }
     }
     if (has_stage("sample") && have("biaxial")) {

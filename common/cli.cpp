@@ -244,18 +244,45 @@ void CommandOptions::apply_config(const toml::table& table, const std::string& f
   }
 }
 
-void CommandOptions::apply_config_file(const fs::path& file,
-                                       const std::vector<std::string>& known_commands) {
-  toml::table table;
+namespace {
+
+toml::table parse_config_file(const fs::path& file) {
   try {
-    table = toml::parse_file(file.string());
+    return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {
     const auto& src = e.source();
     throw InputError(file.string() + ":" + std::to_string(src.begin.line) + ":" +
                      std::to_string(src.begin.column) + ": TOML syntax error: " +
                      std::string(e.description()));
   }
-  apply_config(table, file.string(), known_commands);
+}
+
+}  // namespace
+
+void CommandOptions::apply_config_file(const fs::path& file,
+                                       const std::vector<std::string>& known_commands) {
+  apply_config(parse_config_file(file), file.string(), known_commands);
+}
+
+std::string config_digest(const fs::path& file, const std::string& command) {
+  const toml::table all = parse_config_file(file);
+  // What apply_config reads: the top-level keys and the table named after the command
+  // (normalized key names, as the options see them). toml::table iterates in key order,
+  // and its JSON form carries no comments or layout.
+  toml::table mine;
+  for (auto&& [k, node] : all) {
+    const std::string key(k.str());
+    if (!node.is_table()) {
+      mine.insert_or_assign(normalize_key(key), node);
+    } else if (key == command) {
+      toml::table own;
+      for (auto&& [k2, n2] : *node.as_table()) own.insert_or_assign(normalize_key(std::string(k2.str())), n2);
+      mine.insert_or_assign("[" + command + "]", std::move(own));
+    }
+  }
+  std::ostringstream text;
+  text << toml::json_formatter{mine};
+  return sha256_hex(text.str());
 }
 
 nlohmann::json CommandOptions::to_json() const {

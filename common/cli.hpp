@@ -75,6 +75,13 @@ class CommandOptions {
   std::vector<std::unique_ptr<Binding>> bindings_;
 };
 
+/// What subcommand `command` reads of the configuration file `file`: its top-level keys and
+/// its own table [command], as the SHA-256 of their canonical JSON form (key order, layout,
+/// comments and the tables of other subcommands do not enter). The pipeline keys a job by it
+/// instead of the whole file, so editing [run] or [probe] reruns only the jobs whose
+/// configuration changed. Throws InputError on syntax errors (file:line:col).
+std::string config_digest(const std::filesystem::path& file, const std::string& command);
+
 /// What a running command gets from the framework.
 struct CommandContext {
   std::filesystem::path out;                 ///< --out DIR (created before run())

@@ -151,6 +151,7 @@ std::string Pipeline::job_key(const Stage& stage, const Job& job) const {
   j["inputs"] = stage_inputs_digest(stage);
   for (const auto& f : job.input_files)
     j["files"].push_back({f.string(), fs::exists(f) ? sha256_file(f) : std::string("missing")});
+  if (!job.config_digest.empty()) j["config"] = job.config_digest;
   return sha256_hex(j.dump());
 }
 
@@ -221,8 +222,11 @@ std::vector<StageReport> Pipeline::run(int workers) {
     std::string failure;
     int failed_jobs = 0;
     std::size_t next = 0;
-    while ((next < todo.size() && failure.empty()) || !running.empty()) {
-      while (failure.empty() && next < todo.size() && static_cast<int>(running.size()) < workers) {
+    // A failed job does not stop the others of its stage (they are independent, like
+    // `make -k`): an hour of envelopes is not lost to one state that would not relax. The run
+    // stops after the stage.
+    while (next < todo.size() || !running.empty()) {
+      while (next < todo.size() && static_cast<int>(running.size()) < workers) {
         const Job& job = *todo[next++];
         const fs::path out = root_ / job.out;
         fs::create_directories(out);

@@ -6,8 +6,8 @@
 //  * a job's KEY is the SHA-256 of its command line (output paths relative to the run
 //    folder), the fingerprints of the code modules its subcommand runs (Job::code,
 //    common/code_fingerprint.hpp: the SHA-256 of each module's source files at build time),
-//    the checksums of its input files (the configuration) and of every file of the stages it
-//    depends on. The tool version (git describe) is NOT part of it: a commit that changes
+//    what it reads of the configuration file (Job::config_digest), the checksums of its
+//    input files and of every file of the stages it depends on. The tool version (git describe) is NOT part of it: a commit that changes
 //    only docs or tests reruns nothing, one that changes a module (say the DEM engine)
 //    reruns the jobs that run it and, through their new output files, what depends on them;
 //  * when a job finishes with exit code 0 its key is written (atomically) to
@@ -15,8 +15,9 @@
 //    whose recorded key equals its current key, so a stage whose code, inputs and
 //    configuration did not change costs nothing, and a killed run resumes at the first
 //    unfinished job;
-//  * a job that fails stops the pipeline after the running jobs end; what finished stays
-//    finished (and is skipped next time).
+//  * a job that fails does not stop the other jobs of its stage; the pipeline stops after
+//    the stage, naming the failed jobs; what finished stays finished (and is skipped next
+//    time).
 // Jobs of one stage run in parallel on `workers` processes, the longest (Job::cost) first.
 // Progress per stage and overall,
 // with an estimate of the time left, goes to the log.
@@ -36,12 +37,16 @@ struct Job {
   std::vector<std::string> args;  ///< subcommand and options, without --out
   std::filesystem::path out;      ///< relative to the run folder
   double cost = 1.0;              ///< expected seconds (a guess): time-left estimate, start order
-  /// Files outside the run folder whose content the job reads (e.g. the configuration):
-  /// their checksums are part of the job's key.
+  /// Files outside the run folder whose content the job reads: their checksums are part of
+  /// the job's key.
   std::vector<std::filesystem::path> input_files;
   /// The code modules the job's subcommand runs (soilprobe::subcommand_code): their
   /// fingerprints are part of the job's key. At least one.
   std::vector<std::string> code;
+  /// What the job reads of the configuration file (cli::config_digest: the top-level keys
+  /// and its subcommand's table), part of the key when not empty: an edit elsewhere in the
+  /// file does not rerun the job.
+  std::string config_digest;
 };
 
 struct Stage {

@@ -1,6 +1,7 @@
 // The configuration layer: options bound once, set from TOML, with errors that name the
 // file, the key, the expected type and range.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <toml++/toml.h>
@@ -11,6 +12,7 @@
 
 using namespace soilprobe;
 using soilprobe::cli::CommandOptions;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -139,4 +141,36 @@ TEST(Config, TheCommandLineRangeIsCheckedToo) {
   EXPECT_THROW(f.parse({"sample", "--n", "2"}), CLI::ValidationError);
   Fixture g;
   EXPECT_THROW(g.parse({"sample", "--n", "abc"}), CLI::ParseError);
+}
+
+// What a subcommand reads of a file: its digest sees the top-level keys and the command's
+// own table, in any order and layout, and nothing else.
+TEST(ConfigDigest, SeesTheTopLevelKeysAndTheCommandTableOnly) {
+  const fs::path dir = fs::temp_directory_path() / ("soilprobe_config_digest_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto digest = [&](const std::string& text, const std::string& command) {
+    write_file_atomic(dir / "c.toml", text);
+    return cli::config_digest(dir / "c.toml", command);
+  };
+  const std::string base = "seed = 3\n[run]\nn = 400\nprobe-q-ratio = [0.3]\n[sample]\nvoid-ratio = 0.22\n";
+  const std::string d = digest(base, "sample");
+  EXPECT_EQ(d.size(), 64u);
+  // Another command's table, comments, layout, key order and _ for -: the same.
+  EXPECT_EQ(digest("# a comment\nseed=3\n[run]\nn = 1600\n[sample]\nvoid_ratio = 0.22\n", "sample"), d);
+  EXPECT_EQ(digest("seed = 3\n[sample]\nvoid-ratio = 0.22\n[probe]\nhold = 300\n", "sample"), d);
+  // Its own table or a top-level key changed: different.
+  EXPECT_NE(digest("seed = 3\n[run]\nn = 400\n[sample]\nvoid-ratio = 0.2\n", "sample"), d);
+  EXPECT_NE(digest("seed = 4\n[run]\nn = 400\n[sample]\nvoid-ratio = 0.22\n", "sample"), d);
+  // A command without a table of its own sees the top-level keys only.
+  EXPECT_EQ(digest(base, "probe"), digest("seed = 3\n", "probe"));
+  EXPECT_NE(digest(base, "probe"), digest(base, "sample"));
+  // A syntax error names the file and the line.
+  write_file_atomic(dir / "c.toml", "seed = 3\n[run\n");
+  try {
+    cli::config_digest(dir / "c.toml", "sample");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.toml:2"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }

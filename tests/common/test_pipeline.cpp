@@ -62,11 +62,11 @@ struct Fixture {
   // Stage a runs common+dem; b1 and b3 common+calibration, b2 common+constitutive.
   Pipeline make(const std::string& value_a = "1") const {
     Pipeline p(root, exe, fingerprints());
-    p.add_stage({"a", {{"a", {"a", value_a}, "a", 1.0, {root / "cfg.toml"}, {"common", "dem"}}}, {}});
+    p.add_stage({"a", {{"a", {"a", value_a}, "a", 1.0, {root / "cfg.toml"}, {"common", "dem"}, ""}}, {}});
     p.add_stage({"b",
-                 {{"b1", {"b1", "x"}, "b/1", 1.0, {}, {"common", "calibration"}},
-                  {"b2", {"b2", "y"}, "b/2", 1.0, {}, {"common", "constitutive"}},
-                  {"b3", {"b3", "z"}, "b/3", 1.0, {}, {"calibration", "common"}}},
+                 {{"b1", {"b1", "x"}, "b/1", 1.0, {}, {"common", "calibration"}, ""},
+                  {"b2", {"b2", "y"}, "b/2", 1.0, {}, {"common", "constitutive"}, ""},
+                  {"b3", {"b3", "z"}, "b/3", 1.0, {}, {"calibration", "common"}, ""}},
                  {"a"}});
     return p;
   }
@@ -109,6 +109,24 @@ TEST(Pipeline, AChangedInputFileRerunsTheJob) {
   EXPECT_EQ(f.calls("a"), 2);
 }
 
+TEST(Pipeline, AJobRerunsWhenWhatItReadsOfTheConfigurationChanges) {
+  Fixture f;
+  auto make = [&](const std::string& digest_b1) {
+    Pipeline p(f.root, f.exe, f.fingerprints());
+    p.add_stage({"b",
+                 {{"b1", {"b1", "x"}, "b/1", 1.0, {}, {"common"}, digest_b1},
+                  {"b2", {"b2", "y"}, "b/2", 1.0, {}, {"common"}, "same"}},
+                 {}});
+    return p;
+  };
+  make("one").run(1);
+  make("one").run(1);
+  EXPECT_EQ(f.calls("b1"), 1);
+  make("two").run(1);  // b1's part of the configuration changed, b2's did not
+  EXPECT_EQ(f.calls("b1"), 2);
+  EXPECT_EQ(f.calls("b2"), 1);
+}
+
 TEST(Pipeline, AnUnchangedOutputDoesNotRerunDownstream) {
   Fixture f;
   f.make("1").run(1);
@@ -133,11 +151,17 @@ TEST(Pipeline, EveryFailedJobOfAStageIsCounted) {
   EXPECT_EQ(f.calls("b2"), 1);  // finished, and kept
 }
 
-TEST(Pipeline, AFailedJobStopsTheRunAndTheRerunResumes) {
+TEST(Pipeline, AFailedJobStopsTheRunAfterItsStageAndTheRerunResumes) {
   Fixture f;
   write_file_atomic(f.root / "FAIL_b2", "");
+  // A third stage after b: it must not start when b failed.
+  auto make = [&] {
+    Pipeline p = f.make();
+    p.add_stage({"c", {{"c", {"c", "w"}, "c", 1.0, {}, {"common"}, ""}}, {"b"}});
+    return p;
+  };
   try {
-    f.make().run(1);
+    make().run(1);
     FAIL() << "expected the failing job to stop the run";
   } catch (const ComputationError& e) {
     const std::string m = e.what();
@@ -145,23 +169,26 @@ TEST(Pipeline, AFailedJobStopsTheRunAndTheRerunResumes) {
     EXPECT_NE(m.find("exit code 7"), std::string::npos) << m;
   }
   EXPECT_EQ(f.calls("b1"), 1);
-  EXPECT_EQ(f.calls("b3"), 0);  // not started after the failure (one worker)
+  EXPECT_EQ(f.calls("b3"), 1);  // the stage's other jobs ran (one worker, b3 after b2)
+  EXPECT_EQ(f.calls("c"), 0);   // the next stage did not start
   fs::remove(f.root / "FAIL_b2");
-  auto reports = f.make().run(1);
-  EXPECT_EQ(reports[1].jobs_skipped, 1);  // b1
-  EXPECT_EQ(reports[1].jobs_run, 2);      // b2, b3
+  auto reports = make().run(1);
+  EXPECT_EQ(reports[1].jobs_skipped, 2);  // b1, b3
+  EXPECT_EQ(reports[1].jobs_run, 1);      // b2
   EXPECT_EQ(f.calls("a"), 1);
   EXPECT_EQ(f.calls("b1"), 1);
+  EXPECT_EQ(f.calls("b3"), 1);
+  EXPECT_EQ(f.calls("c"), 1);
 }
 
 TEST(Pipeline, TheLongestJobsOfAStageStartFirst) {
   Fixture f;
   Pipeline p(f.root, f.exe, f.fingerprints());
   p.add_stage({"s",
-               {{"short", {"short", "1"}, "s/1", 1.0, {}, {"common"}},
-                {"long", {"long", "2"}, "s/2", 50.0, {}, {"common"}},
-                {"middle", {"middle", "3"}, "s/3", 5.0, {}, {"common"}},
-                {"short2", {"short2", "4"}, "s/4", 1.0, {}, {"common"}}},
+               {{"short", {"short", "1"}, "s/1", 1.0, {}, {"common"}, ""},
+                {"long", {"long", "2"}, "s/2", 50.0, {}, {"common"}, ""},
+                {"middle", {"middle", "3"}, "s/3", 5.0, {}, {"common"}, ""},
+                {"short2", {"short2", "4"}, "s/4", 1.0, {}, {"common"}, ""}},
                {}});
   p.run(1);
   std::ifstream in(f.root / "calls.txt");
@@ -179,9 +206,9 @@ TEST(Pipeline, UnknownDependencyIsRejected) {
 TEST(Pipeline, AJobMustNameKnownCodeModules) {
   Fixture f;
   Pipeline p(f.root, f.exe, f.fingerprints());
-  EXPECT_THROW(p.add_stage({"x", {{"x", {"x"}, "x", 1.0, {}, {}}}, {}}), std::invalid_argument);
+  EXPECT_THROW(p.add_stage({"x", {{"x", {"x"}, "x", 1.0, {}, {}, ""}}, {}}), std::invalid_argument);
   try {
-    p.add_stage({"x", {{"x", {"x"}, "x", 1.0, {}, {"common", "nope"}}}, {}});
+    p.add_stage({"x", {{"x", {"x"}, "x", 1.0, {}, {"common", "nope"}, ""}}, {}});
     FAIL() << "expected an unknown code module to be rejected";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'nope'"), std::string::npos) << e.what();
