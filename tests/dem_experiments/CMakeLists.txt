@@ -1,7 +1,10 @@
 # DEM experiment tests (label dem): RVE homogenization, campaigns, yield probing, MPI
 # campaigns. The dynamic tests share a cached 8 x 8 isotropic packing
 # (packing_fixture.hpp) and relaxation criteria looser than the experiments' default.
-soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 900
+# The held-probe tests take ~9 min each on the idle 2-core machine (the first to run builds
+# the sheared packing fixture, and two run at once under ctest -j2); 900 s timed both out when
+# the machine was shared, so the limit is 30 min.
+soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 1800
   SOURCES test_rve.cpp test_campaign.cpp test_yield.cpp test_held_probe.cpp
   LIBS soilprobe_dem)
 # The MPI test runs the soilprobe executable under mpirun (skipped without one). Its start
