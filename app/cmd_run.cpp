@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -90,15 +91,13 @@ class RunCommand final : public soilprobe::cli::Command {
       return soilprobe::code_fingerprint(module);
     });
     pipe.set_heartbeat(heartbeat_);
-    config_args_.clear();
     // Every job gets the configuration file too (its own table [subcommand] and the top-level
-    // keys); its key holds what it reads of the file (cli::config_digest), not the whole file,
-    // so a changed [run] key reruns only the jobs whose command line it changes.
+    // keys); its key holds what it reads of the file (cli::config_digest, once per
+    // subcommand), not the whole file, so a changed [run] key reruns only the jobs whose
+    // command line it changes.
     std::optional<fs::path> config_file;
-    if (ctx.config_file) {
-      config_file = fs::absolute(*ctx.config_file);
-      config_args_ = {"--config", config_file->string()};
-    }
+    if (ctx.config_file) config_file = fs::absolute(*ctx.config_file);
+    std::map<std::string, std::string> config_digests;
     std::set<std::string> available;
     for (const auto& c : soilprobe::cli::make_commands()) available.insert(c->name());
     auto have = [&](const std::string& cmd) {
@@ -125,8 +124,14 @@ class RunCommand final : public soilprobe::cli::Command {
     const double per_grain = n_ / 400.0;
     auto job = [&](std::string label, std::vector<std::string> args, fs::path out, double cost) {
       std::vector<std::string> code = soilprobe::subcommand_code(args.front());
-      std::string config = config_file ? soilprobe::cli::config_digest(*config_file, args.front()) : "";
-      args.insert(args.begin() + 1, config_args_.begin(), config_args_.end());
+      std::string config;
+      if (config_file) {
+        auto it = config_digests.find(args.front());
+        if (it == config_digests.end())
+          it = config_digests.emplace(args.front(), soilprobe::cli::config_digest(*config_file, args.front())).first;
+        config = it->second;
+        args.insert(args.begin() + 1, {"--config", config_file->string()});
+      }
       return Job{std::move(label), std::move(args), std::move(out), cost, {}, std::move(code), std::move(config)};
     };
     std::vector<std::string> done_stages;
@@ -452,7 +457,6 @@ class RunCommand final : public soilprobe::cli::Command {
   int workers_ = 2;
   bool no_fem_ = false;
   double heartbeat_ = 30.0;
-  std::vector<std::string> config_args_;
 };
 
 SOILPROBE_REGISTER_COMMAND(RunCommand);

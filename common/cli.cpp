@@ -204,47 +204,37 @@ template CLI::Option* CommandOptions::add<std::vector<std::string>>(const std::s
                                                                     std::vector<std::string>&,
                                                                     const std::string&);
 
-void CommandOptions::apply_config(const toml::table& table, const std::string& file,
-                                  const std::vector<std::string>& known_commands) {
-  auto apply_key = [&](const std::string& key, const toml::node& node, const std::string& where) {
-    const std::string k = normalize_key(key);
-    auto it = std::find_if(bindings_.begin(), bindings_.end(),
-                           [&](const auto& b) { return b->name == k; });
-    if (it == bindings_.end()) {
-      std::string known;
-      for (const auto& b : bindings_) known += (known.empty() ? "" : ", ") + b->name;
-      throw InputError(where + ": unknown key '" + key + "' for 'soilprobe " + command_ +
-                       "' (known keys: " + known + ")");
-    }
-    if ((*it)->opt && (*it)->opt->count() > 0) return;  // the command line wins
-    (*it)->set_from_toml(node, where);
-  };
+namespace {
+
+// THE rule of what `command` reads of a configuration, shared by apply_config and
+// config_digest: the top-level keys and the keys of the table named after the command, in
+// the table's order (a later one wins), each passed to f(key, node, where) with its
+// file:line. A table inside [command] is an error; so is any other table not named in
+// `known_commands` (when given).
+template <class F>
+void for_each_command_key(const toml::table& table, const std::string& file, const std::string& command,
+                          const std::vector<std::string>* known_commands, F&& f) {
   auto where_of = [&](const toml::node& n) {
     const auto& src = n.source();
     return src.begin.line ? file + ":" + std::to_string(src.begin.line) : file;
   };
   for (auto&& [k, node] : table) {
     const std::string key(k.str());
-    if (node.is_table()) {
-      if (key == command_) {
-        for (auto&& [k2, n2] : *node.as_table()) {
-          if (n2.is_table())
-            throw InputError(where_of(n2) + ": unexpected table [" + command_ + "." +
-                             std::string(k2.str()) + "]");
-          apply_key(std::string(k2.str()), n2, where_of(n2));
-        }
-      } else if (std::find(known_commands.begin(), known_commands.end(), key) ==
-                 known_commands.end()) {
-        throw InputError(where_of(node) + ": unknown table [" + key + "] (expected [" +
-                         command_ + "] or the name of another subcommand)");
+    if (!node.is_table()) {
+      f(key, node, where_of(node));
+    } else if (key == command) {
+      for (auto&& [k2, n2] : *node.as_table()) {
+        if (n2.is_table())
+          throw InputError(where_of(n2) + ": unexpected table [" + command + "." + std::string(k2.str()) + "]");
+        f(std::string(k2.str()), n2, where_of(n2));
       }
-      continue;
+    } else if (known_commands &&
+               std::find(known_commands->begin(), known_commands->end(), key) == known_commands->end()) {
+      throw InputError(where_of(node) + ": unknown table [" + key + "] (expected [" + command +
+                       "] or the name of another subcommand)");
     }
-    apply_key(key, node, where_of(node));
   }
 }
-
-namespace {
 
 toml::table parse_config_file(const fs::path& file) {
   try {
@@ -259,29 +249,40 @@ toml::table parse_config_file(const fs::path& file) {
 
 }  // namespace
 
+void CommandOptions::apply_config(const toml::table& table, const std::string& file,
+                                  const std::vector<std::string>& known_commands) {
+  for_each_command_key(table, file, command_, &known_commands,
+                       [&](const std::string& key, const toml::node& node, const std::string& where) {
+                         const std::string k = normalize_key(key);
+                         auto it = std::find_if(bindings_.begin(), bindings_.end(),
+                                                [&](const auto& b) { return b->name == k; });
+                         if (it == bindings_.end()) {
+                           std::string known;
+                           for (const auto& b : bindings_) known += (known.empty() ? "" : ", ") + b->name;
+                           throw InputError(where + ": unknown key '" + key + "' for 'soilprobe " + command_ +
+                                            "' (known keys: " + known + ")");
+                         }
+                         if ((*it)->opt && (*it)->opt->count() > 0) return;  // the command line wins
+                         (*it)->set_from_toml(node, where);
+                       });
+}
+
 void CommandOptions::apply_config_file(const fs::path& file,
                                        const std::vector<std::string>& known_commands) {
   apply_config(parse_config_file(file), file.string(), known_commands);
 }
 
 std::string config_digest(const fs::path& file, const std::string& command) {
-  const toml::table all = parse_config_file(file);
-  // What apply_config reads: the top-level keys and the table named after the command
-  // (normalized key names, as the options see them). toml::table iterates in key order,
-  // and its JSON form carries no comments or layout.
-  toml::table mine;
-  for (auto&& [k, node] : all) {
-    const std::string key(k.str());
-    if (!node.is_table()) {
-      mine.insert_or_assign(normalize_key(key), node);
-    } else if (key == command) {
-      toml::table own;
-      for (auto&& [k2, n2] : *node.as_table()) own.insert_or_assign(normalize_key(std::string(k2.str())), n2);
-      mine.insert_or_assign("[" + command + "]", std::move(own));
-    }
-  }
+  // The values the command ends up with from the file, by the option names it sees (a later
+  // key wins, as in apply_config); toml::table iterates in key order and its JSON form
+  // carries no comments or layout.
+  toml::table values;
+  for_each_command_key(parse_config_file(file), file.string(), command, nullptr,
+                       [&](const std::string& key, const toml::node& node, const std::string&) {
+                         values.insert_or_assign(normalize_key(key), node);
+                       });
   std::ostringstream text;
-  text << toml::json_formatter{mine};
+  text << toml::json_formatter{values};
   return sha256_hex(text.str());
 }
 

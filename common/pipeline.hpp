@@ -7,9 +7,10 @@
 //    folder), the fingerprints of the code modules its subcommand runs (Job::code,
 //    common/code_fingerprint.hpp: the SHA-256 of each module's source files at build time),
 //    what it reads of the configuration file (Job::config_digest), the checksums of its
-//    input files and of every file of the stages it depends on. The tool version (git describe) is NOT part of it: a commit that changes
-//    only docs or tests reruns nothing, one that changes a module (say the DEM engine)
-//    reruns the jobs that run it and, through their new output files, what depends on them;
+//    input files and of every file of the stages it depends on. The tool version (git
+//    describe) is NOT part of it: a commit that changes only docs or tests reruns nothing,
+//    one that changes a module (say the DEM engine) reruns the jobs that run it and, through
+//    their new output files, what depends on them;
 //  * when a job finishes with exit code 0 its key is written (atomically) to
 //    <job out>/.job.json (with the fingerprints it was made with); a rerun skips every job
 //    whose recorded key equals its current key, so a stage whose code, inputs and
@@ -19,8 +20,7 @@
 //    the stage, naming the failed jobs; what finished stays finished (and is skipped next
 //    time).
 // Jobs of one stage run in parallel on `workers` processes, the longest (Job::cost) first.
-// Progress per stage and overall,
-// with an estimate of the time left, goes to the log.
+// Progress per stage and overall, with an estimate of the time left, goes to the log.
 #pragma once
 
 #include <filesystem>
