@@ -4,6 +4,7 @@ file(GLOB soilprobe_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*
 add_executable(soilprobe main.cpp ${soilprobe_commands})
 target_link_libraries(soilprobe PRIVATE soilprobe_common soilprobe_dem soilprobe_constitutive
                                         soilprobe_calibration soilprobe_code_fingerprint)
+soilprobe_lto_link(soilprobe)
 if(SOILPROBE_WITH_DEALII)
   target_link_libraries(soilprobe PRIVATE soilprobe_fem)
   target_compile_definitions(soilprobe PRIVATE SOILPROBE_WITH_DEALII=1)

@@ -12,6 +12,7 @@ endif()
 target_link_libraries(soilprobe-bench PRIVATE benchmark::benchmark_main soilprobe_common
                       soilprobe_dem soilprobe_constitutive soilprobe_calibration)
 soilprobe_target_defaults(soilprobe-bench)
+soilprobe_lto_link(soilprobe-bench)
 # bench_driver.cpp loads build/lib/libsoilprobe_umat.so at run time.
 if(TARGET soilprobe_umat)
   add_dependencies(soilprobe-bench soilprobe_umat)

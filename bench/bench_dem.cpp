@@ -1,12 +1,20 @@
 // DEM step cost on dense packings: BM_DemStep/<N>/<threads>. The packing is the Voronoi
 // tiling compressed by 0.2 % inside stress-controlled walls (every neighbour pair in
-// contact, as in a dense relaxed sample), built once per size and cached.
+// contact: coordination ~5.6, more than any relaxed frictional packing), built once per size
+// and cached. BM_DemStepSample/<threads> steps a sample made by `soilprobe sample` (the
+// paper's procedure; coordination ~4 at N = 400), read from the state file or sample folder
+// that SOILPROBE_BENCH_SAMPLE names; without it the benchmark is not registered (a sample
+// takes minutes to prepare, too long for a benchmark's setup).
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
+#include <string>
 
 #include "dem/sample_preparation.hpp"
+#include "dem/state_file.hpp"
 
 using namespace soilprobe::dem;
 
@@ -41,6 +49,42 @@ void BM_DemStep(benchmark::State& state) {
   state.counters["particles"] = sim.size();
   state.counters["threads"] = threads;
 }
+
+void BM_DemStepSample(benchmark::State& state, std::filesystem::path path) {
+  if (std::filesystem::is_directory(path)) path /= "sample.state";
+  static std::unique_ptr<Simulation> loaded;
+  if (!loaded) {
+    try {
+      loaded = std::make_unique<Simulation>(load_state(path));
+    } catch (const std::exception& e) {
+      state.SkipWithError((std::string("SOILPROBE_BENCH_SAMPLE: ") + e.what()).c_str());
+      return;
+    }
+  }
+  Simulation sim = *loaded;
+  const int threads = static_cast<int>(state.range(0));
+  sim.set_threads(threads);
+  for (auto _ : state) sim.step();
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * sim.size(), benchmark::Counter::kIsRate);
+  state.counters["contacts"] = sim.contact_count();
+  state.counters["particles"] = sim.size();
+  state.counters["threads"] = threads;
+}
+
+const bool sample_benchmark_registered = [] {
+  const char* path = std::getenv("SOILPROBE_BENCH_SAMPLE");
+  if (path == nullptr || *path == '\0') return false;
+  benchmark::RegisterBenchmark("BM_DemStepSample", BM_DemStepSample, std::filesystem::path(path))
+      ->Arg(1)
+      ->Arg(2)
+      ->ArgName("threads")
+      ->Unit(benchmark::kMicrosecond)
+      ->UseRealTime();
+  return true;
+}();
 
 }  // namespace
 

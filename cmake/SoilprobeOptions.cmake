@@ -22,3 +22,28 @@ endif()
 function(soilprobe_target_defaults target)
   target_link_libraries(${target} PRIVATE soilprobe_warnings)
 endfunction()
+
+# Link-time optimisation of the DEM step, for the programs whose speed matters (soilprobe,
+# soilprobe-bench) and only for them. The step calls the narrow phase, the contact law, the
+# vertex placement and the Gear predictor, each in its own file, once per candidate pair or
+# particle; optimised across those files a step is 4-8 % faster (docs/dem-engine.md,
+# "Performance", with the same result bits). A library marked by soilprobe_fat_lto() is
+# compiled to "fat" objects (machine code plus the compiler's intermediate code); a program
+# marked by soilprobe_lto_link() is linked with -flto and optimised across them; every other
+# program (the tests) links the machine code as usual, so the LTO work is done at two links,
+# not at every test's.
+option(SOILPROBE_LTO "link soilprobe and soilprobe-bench with link-time optimisation (GCC)" ON)
+set(SOILPROBE_LTO_ACTIVE OFF)
+if(SOILPROBE_LTO AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SOILPROBE_SANITIZE)
+  set(SOILPROBE_LTO_ACTIVE ON)
+endif()
+function(soilprobe_fat_lto target)
+  if(SOILPROBE_LTO_ACTIVE)
+    target_compile_options(${target} PRIVATE -flto=auto -ffat-lto-objects)
+  endif()
+endfunction()
+function(soilprobe_lto_link target)
+  if(SOILPROBE_LTO_ACTIVE)
+    target_link_options(${target} PRIVATE -flto=auto)
+  endif()
+endfunction()

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "dem/parameters.hpp"
+#include "dem/polygon.hpp"  // cross
 
 namespace soilprobe::dem {
 
@@ -99,10 +100,6 @@ struct ContactLaw {
   }
 };
 
-/// 2D cross product a x b (the z component).
-inline double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
 /// omega z x r for a scalar angular velocity.
 inline Eigen::Vector2d spin(double omega, const Eigen::Vector2d& r) {
   return {-omega * r.y(), omega * r.x()};

@@ -10,8 +10,6 @@
 namespace soilprobe::dem {
 namespace {
 
-double cross(const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); }
-
 [[noreturn]] void reject(const std::string& what, const std::string& defect) {
   throw InputError(what + ": " + defect);
 }

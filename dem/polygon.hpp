@@ -18,6 +18,11 @@ namespace soilprobe::dem {
 /// (the intersection of two such polygons has at most 2 * kMaxPolygonVertices vertices).
 inline constexpr int kMaxPolygonVertices = 16;
 
+/// 2D cross product a x b (the z component).
+inline double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
 /// A rigid convex polygon in its body frame (centroid at the origin).
 struct PolygonShape {
   /// Counter-clockwise, strictly convex (no duplicate or collinear vertices), centroid at 0.
