@@ -35,10 +35,8 @@ const Simulation& dense_packing(int n) {
   return *slot;
 }
 
-void BM_DemStep(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const int threads = static_cast<int>(state.range(1));
-  Simulation sim = dense_packing(n);
+// The timed loop: one DEM step per iteration on `threads` threads, with the counters.
+void time_steps(benchmark::State& state, Simulation& sim, int threads) {
   sim.set_threads(threads);
   for (auto _ : state) sim.step();
   state.counters["steps_per_s"] =
@@ -48,6 +46,13 @@ void BM_DemStep(benchmark::State& state) {
   state.counters["contacts"] = sim.contact_count();
   state.counters["particles"] = sim.size();
   state.counters["threads"] = threads;
+}
+
+void BM_DemStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  Simulation sim = dense_packing(n);
+  time_steps(state, sim, threads);
 }
 
 void BM_DemStepSample(benchmark::State& state, std::filesystem::path path) {
@@ -63,15 +68,7 @@ void BM_DemStepSample(benchmark::State& state, std::filesystem::path path) {
   }
   Simulation sim = *loaded;
   const int threads = static_cast<int>(state.range(0));
-  sim.set_threads(threads);
-  for (auto _ : state) sim.step();
-  state.counters["steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["particle_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * sim.size(), benchmark::Counter::kIsRate);
-  state.counters["contacts"] = sim.contact_count();
-  state.counters["particles"] = sim.size();
-  state.counters["threads"] = threads;
+  time_steps(state, sim, threads);
 }
 
 const bool sample_benchmark_registered = [] {
