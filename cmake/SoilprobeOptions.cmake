@@ -34,7 +34,8 @@ endfunction()
 # not at every test's.
 option(SOILPROBE_LTO "link soilprobe and soilprobe-bench with link-time optimisation (GCC)" ON)
 set(SOILPROBE_LTO_ACTIVE OFF)
-if(SOILPROBE_LTO AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SOILPROBE_SANITIZE)
+if(SOILPROBE_LTO AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SOILPROBE_SANITIZE
+   AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   set(SOILPROBE_LTO_ACTIVE ON)
 endif()
 function(soilprobe_fat_lto target)
