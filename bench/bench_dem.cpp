@@ -11,10 +11,9 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <string>
 
 #include "dem/sample_preparation.hpp"
-#include "dem/state_file.hpp"
+#include "dem/experiment_state.hpp"
 
 using namespace soilprobe::dem;
 
@@ -55,14 +54,13 @@ void BM_DemStep(benchmark::State& state) {
   time_steps(state, sim, threads);
 }
 
-void BM_DemStepSample(benchmark::State& state, std::filesystem::path path) {
-  if (std::filesystem::is_directory(path)) path /= "sample.state";
+void BM_DemStepSample(benchmark::State& state, const std::filesystem::path& path) {
   static std::unique_ptr<Simulation> loaded;
   if (!loaded) {
     try {
-      loaded = std::make_unique<Simulation>(load_state(path));
+      loaded = std::make_unique<Simulation>(load_experiment_state(path, "SOILPROBE_BENCH_SAMPLE"));
     } catch (const std::exception& e) {
-      state.SkipWithError((std::string("SOILPROBE_BENCH_SAMPLE: ") + e.what()).c_str());
+      state.SkipWithError(e.what());
       return;
     }
   }

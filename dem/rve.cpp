@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common/error.hpp"
+#include "dem/polygon.hpp"  // cross
 
 namespace soilprobe::dem {
 
@@ -13,10 +14,6 @@ namespace {
 
 // z x v for the in-plane vector v: the linearized rotation J v, J = [[0, -1], [1, 0]].
 Eigen::Vector2d perp(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
-
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
 
 // Andrew's monotone chain, counter-clockwise, collinear points dropped. Hand-written
 // (20 lines) rather than Boost.Geometry's convex_hull because every hull vertex must keep
