@@ -77,6 +77,9 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("yield-q-ratio", yield_q_ratio_, "q/p of the yield point of the yield probing (at p = 160 kPa)", 0.0, 0.99);
     o.add("relax-strain-rate", relax_strain_rate_,
           "relaxation of the DEM experiments: frame strain rate per t_s at which the sample is at rest", 0.0, 1.0);
+    o.add("relax-max", relax_max_,
+          "relaxation of the DEM experiments: give up after this time [t_s] (a state near a sample's peak creeps for long)",
+          1.0, 1e12);
     o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo")->delimiter(',');
     o.add("workers", workers_, "runs at the same time (processes)", 1, 256);
     o.flag("no-fem", no_fem_, "skip the FE stage");
@@ -196,7 +199,7 @@ class RunCommand final : public soilprobe::cli::Command {
       std::vector<std::string> a = dem_control();
       if (quick_) return a;
       for (auto& x : std::vector<std::string>{"--relax-strain-rate", num(relax_strain_rate_ * strain_rate_factor),
-                                              "--relax-wall", "1e-5", "--relax-max", "20000"})
+                                              "--relax-wall", "1e-5", "--relax-max", num(relax_max_)})
         a.push_back(x);
       return a;
     };
@@ -445,6 +448,7 @@ class RunCommand final : public soilprobe::cli::Command {
   // after a 200 t_s ramp does not (8.4 %: the shear response is still growing).
   double hold_ = 400.0, probe_alpha4_ = 200.0;
   double relax_strain_rate_ = 1e-8;
+  double relax_max_ = 20000.0;
   double yield_q_ratio_ = 0.2;
   std::vector<double> stair_steps_{0.4, 0.2, 0.1};
   std::vector<double> probe_p_{160e3};

@@ -101,6 +101,16 @@ TEST(PipelineRun, QuickRunIsKilledResumedAndThenUpToDate) {
 }
 
 // Bad options of the pipeline stop it before any job starts, naming the option.
+// The relaxation limit of the DEM experiments is a run option (and [run] key): out of its
+// range it is refused, naming the option, before any job starts.
+TEST(PipelineRun, ABadRelaxationLimitIsRefusedBeforeAnyJob) {
+  const fs::path dir = fresh_dir("pipeline_bad_relax_max");
+  const auto r = run_shell(soilprobe_exe() + " run --relax-max 0 --out " + (dir / "run").string() + " 2>&1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("relax-max"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run" / "sample")) << "no job may have started";
+}
+
 TEST(PipelineRun, ABadStairStepIsRefusedBeforeAnyJob) {
   const fs::path dir = fresh_dir("pipeline_bad_steps");
   const auto r = run_shell(soilprobe_exe() + " run --stair-steps 0.2,0.8 --out " + (dir / "run").string() +
