@@ -9,7 +9,9 @@
 #
 # Prints one line per binary and benchmark with the real time of every round (in the
 # benchmark's unit). SOILPROBE_BENCH_SAMPLE (a `soilprobe sample` folder) is passed through
-# for BM_DemStepSample; OMP_WAIT_POLICY=passive keeps an idle OpenMP thread off the core.
+# for BM_DemStepSample, and so is OMP_WAIT_POLICY: leave it unset on an idle machine (with
+# `passive` every barrier of a two-thread step sleeps and wakes, ~40 us each on a VM) and set
+# it to passive only when the cores are shared (docs/dem-engine.md, "Performance").
 set -euo pipefail
 if [ $# -lt 4 ]; then
   echo "usage: $0 ROUNDS FILTER BIN_A BIN_B [BIN_C ...]" >&2
@@ -22,7 +24,7 @@ for bin in "$@"; do
 done
 for ((r = 1; r <= rounds; ++r)); do
   for bin in "$@"; do
-    OMP_WAIT_POLICY=passive "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.4 2>/dev/null |
+    "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.4 2>/dev/null |
       awk -v b="$bin" '/^BM_/ {print b, $1, $2}'
   done
 done | awk '{k = $1 " " $2; t[k] = t[k] " " $3} END {for (k in t) print k ":" t[k]}' | sort -k2
