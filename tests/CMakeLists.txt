@@ -5,9 +5,12 @@
 
 include(GoogleTest)
 
-# soilprobe_add_test(<name> LABEL <module> SOURCES <files...> [LIBS <targets...>])
+# soilprobe_add_test(<name> LABEL <module> SOURCES <files...> [LIBS <targets...>]
+#                    [TIMEOUT <s>] [FIXTURES_REQUIRED <fixture>])
+# FIXTURES_REQUIRED: every test of the binary waits for ctest's FIXTURES_SETUP test of that
+# name (tests/dem_experiments: the cached packings).
 function(soilprobe_add_test name)
-  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT;FIXTURES_REQUIRED" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gmock GTest::gtest_main soilprobe_common ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -18,8 +21,12 @@ function(soilprobe_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
+  set(properties LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT})
+  if(T_FIXTURES_REQUIRED)
+    list(APPEND properties FIXTURES_REQUIRED ${T_FIXTURES_REQUIRED})
+  endif()
   gtest_discover_tests(${name}
-    PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT}
+    PROPERTIES ${properties}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
