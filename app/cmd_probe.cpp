@@ -91,9 +91,8 @@ class ProbeCommand final : public cli::Command {
     const bool writer = mpi.rank() == 0;
     const bool complete = mpi.broadcast(report.pending == 0 ? "1" : "0") == "1";
     if (!complete) {
-      // A held envelope has one run more than directions: the unloaded reference run.
-      const int runs = env.directions + (settings.hold_ratio > 0.0 ? 1 : 0);
-      if (writer) spdlog::warn("probe: {} of {} runs pending (--max-runs); rerun to finish", report.pending, runs);
+      if (writer)
+        spdlog::warn("probe: {} of {} runs pending (--max-runs); rerun to finish", report.pending, report.runs);
       return 0;
     }
     if (!writer && !dem_.quasi_static_check) return 0;

@@ -151,7 +151,7 @@ class StairsCommand final : public cli::Command {
                    rep.computed, rep.reused, rep.gathered, rep.pending);
       complete = mpi.broadcast(rep.pending == 0 ? "1" : "0") == "1";
       if (!complete && writer)
-        spdlog::warn("stairs {}: {} of {} paths pending (--max-runs); rerun to finish", sub, rep.pending, total);
+        spdlog::warn("stairs {}: {} of {} paths pending (--max-runs); rerun to finish", sub, rep.pending, rep.runs);
       return r;
     };
     bool complete = false;

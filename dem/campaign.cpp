@@ -59,6 +59,7 @@ std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<Campa
   std::vector<std::optional<nlohmann::json>> results(n);
   std::vector<std::size_t> todo;
   CampaignReport rep;
+  rep.runs = static_cast<int>(n);
   for (std::size_t k = 0; k < n; ++k) {
     if ((results[k] = finished(runs[k].key))) {
       ++rep.reused;

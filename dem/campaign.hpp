@@ -60,6 +60,7 @@ struct CampaignReport {
   int reused = 0;    ///< runs found finished on disk
   int gathered = 0;  ///< runs received from other ranks (MPI)
   int pending = 0;   ///< runs none of these (max_new_runs reached, or another rank's share)
+  int runs = 0;      ///< runs of the campaign (a held envelope's include its reference run)
 };
 
 class Campaign {

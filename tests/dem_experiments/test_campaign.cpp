@@ -142,6 +142,7 @@ TEST(Campaign, GatheredResultsAreStoredSoARerunReusesThem) {
   EXPECT_EQ(rep.computed, 3);
   EXPECT_EQ(rep.gathered, 3);
   EXPECT_EQ(rep.pending, 0);
+  EXPECT_EQ(rep.runs, 6);
   for (int k = 0; k < 6; ++k) {
     ASSERT_TRUE(all[static_cast<std::size_t>(k)].has_value());
     EXPECT_EQ(all[static_cast<std::size_t>(k)]->at("k"), k);
