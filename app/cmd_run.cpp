@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -24,6 +25,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/pipeline.hpp"
+#include "common/progress.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -83,6 +85,9 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo")->delimiter(',');
     o.add("workers", workers_, "runs at the same time (processes)", 1, 256);
     o.flag("no-fem", no_fem_, "skip the FE stage");
+    o.flag("status", status_,
+           "print what a run would do (each job up to date, to run and why, or waiting) and the "
+           "time left, and run nothing");
     o.add("heartbeat", heartbeat_, "seconds between progress lines while jobs run", 0.1, 86400.0);
   }
 
@@ -373,6 +378,7 @@ class RunCommand final : public soilprobe::cli::Command {
       add({"report", {job("report", {"report", "--run", "."}, "report", 10.0)}, all});
     }
 
+    if (status_) return print_status(pipe, ctx.out);
     spdlog::info("run: {} stages into {} ({} worker(s))", pipe.stages().size(), ctx.out.string(),
                  workers_);
     const auto reports = pipe.run(workers_);
@@ -389,6 +395,49 @@ class RunCommand final : public soilprobe::cli::Command {
   }
 
  private:
+  // `run --status`: the dry run. Each job as run() would see it now, per stage, with the
+  // seconds the finished ones took (what a campaign resumed over several sessions has cost
+  // so far) and the time left by run()'s own estimate: the cost guesses of the jobs left,
+  // rescaled by the measured seconds per unit of cost of the finished ones.
+  int print_status(const soilprobe::pipeline::Pipeline& pipe, const fs::path& out) const {
+    using State = soilprobe::pipeline::JobStatus::State;
+    const auto all = pipe.status();
+    int done = 0, to_run = 0, waiting = 0;
+    double done_seconds = 0.0, done_cost = 0.0, left_cost = 0.0;
+    for (const auto& j : all) {
+      if (j.state == State::kUpToDate) {
+        ++done;
+        done_seconds += j.seconds;
+        done_cost += j.cost;
+      } else {
+        left_cost += j.cost;
+        ++(j.state == State::kToRun ? to_run : waiting);
+      }
+    }
+    const double rate = done_cost > 0.0 ? done_seconds / done_cost : 1.0;
+    std::printf("run folder %s: %zu job(s) in %zu stage(s): %d up to date (%.1f s of job time), "
+                "%d to run, %d waiting for earlier stages\n",
+                out.string().c_str(), all.size(), pipe.stages().size(), done, done_seconds, to_run,
+                waiting);
+    std::printf("time left: about %s on %d worker(s) (the jobs' cost guesses%s)\n",
+                soilprobe::Progress::format_duration(left_cost * rate / workers_).c_str(), workers_,
+                done_cost > 0.0 ? ", rescaled by the seconds of the finished jobs" : "");
+    std::size_t k = 0, stage_no = 0;
+    for (const auto& stage : pipe.stages()) {
+      ++stage_no;
+      std::printf("stage %zu/%zu '%s'\n", stage_no, pipe.stages().size(), stage.name.c_str());
+      for (std::size_t n = 0; n < stage.jobs.size(); ++n, ++k) {
+        const auto& j = all[k];
+        if (j.state == State::kUpToDate)
+          std::printf("  up to date  %s (%.1f s, finished %s)\n", j.label.c_str(), j.seconds, j.date.c_str());
+        else
+          std::printf("  %-10s  %s: %s\n", j.state == State::kToRun ? "to run" : "waiting", j.label.c_str(),
+                      j.reason.c_str());
+      }
+    }
+    return 0;
+  }
+
   void apply_quick() {
     n_ = std::min(n_, 25);  // what `sample --quick` makes
     if (lateral_.size() > 1) lateral_.resize(1);
@@ -460,6 +509,7 @@ class RunCommand final : public soilprobe::cli::Command {
   std::vector<std::string> laws_{"drucker-prager", "ep2z", "wu-bauer", "von-wolffersdorff"};
   int workers_ = 2;
   bool no_fem_ = false;
+  bool status_ = false;
   double heartbeat_ = 30.0;
 };
 

@@ -143,7 +143,7 @@ std::string Pipeline::stage_inputs_digest(const Stage& stage) const {
   return sha256_hex(all);
 }
 
-std::string Pipeline::job_key(const Stage& stage, const Job& job) const {
+nlohmann::json Pipeline::key_parts(const Stage& stage, const Job& job) const {
   nlohmann::json j;
   j["code"] = code_digest(job, code_);
   j["args"] = job.args;
@@ -152,7 +152,11 @@ std::string Pipeline::job_key(const Stage& stage, const Job& job) const {
   for (const auto& f : job.input_files)
     j["files"].push_back({f.string(), fs::exists(f) ? sha256_file(f) : std::string("missing")});
   if (!job.config_digest.empty()) j["config"] = job.config_digest;
-  return sha256_hex(j.dump());
+  return j;
+}
+
+std::string Pipeline::job_key(const Stage& stage, const Job& job) const {
+  return sha256_hex(key_parts(stage, job).dump());
 }
 
 bool Pipeline::is_up_to_date(const Stage& stage, const Job& job) const {
@@ -164,6 +168,94 @@ bool Pipeline::is_up_to_date(const Stage& stage, const Job& job) const {
   } catch (const std::exception&) {
     return false;  // an unreadable record means: run again
   }
+}
+
+namespace {
+
+// The modules whose fingerprint differs between a job record's "code" and the current one,
+// comma-separated ("" if none).
+std::string changed_modules(const nlohmann::json& recorded, const nlohmann::json& now) {
+  std::string out;
+  for (const auto& [module, fingerprint] : now.items())
+    if (!recorded.contains(module) || recorded[module] != fingerprint)
+      out += (out.empty() ? "" : ", ") + module;
+  for (const auto& [module, fingerprint] : recorded.items())
+    if (!now.contains(module)) out += (out.empty() ? "" : ", ") + module;
+  return out;
+}
+
+}  // namespace
+
+std::vector<JobStatus> Pipeline::status() const {
+  std::vector<JobStatus> all;
+  // Stages with a job that is not up to date: their outputs may still change, so the keys
+  // of the stages depending on them are not known yet.
+  std::vector<std::string> unsettled;
+  for (const auto& stage : stages_) {
+    std::string waits_for;
+    for (const auto& dep : stage.depends_on)
+      if (std::find(unsettled.begin(), unsettled.end(), dep) != unsettled.end())
+        waits_for += (waits_for.empty() ? "stage '" : ", '") + dep + "'";
+    bool settled = true;
+    for (const auto& job : stage.jobs) {
+      JobStatus st;
+      st.stage = stage.name;
+      st.label = job.label;
+      st.out = job.out;
+      st.cost = job.cost;
+      if (!waits_for.empty()) {
+        st.state = JobStatus::State::kWaiting;
+        st.reason = "after " + waits_for;
+        settled = false;
+        all.push_back(std::move(st));
+        continue;
+      }
+      const fs::path record = root_ / job.out / kJobRecord;
+      st.state = JobStatus::State::kToRun;
+      if (!fs::exists(record)) {
+        st.reason = fs::exists(root_ / job.out / kJobLog)
+                        ? "did not finish when it last ran (it failed or was stopped; its log: " +
+                              (job.out / kJobLog).string() + ")"
+                        : "never run";
+      } else {
+        nlohmann::json rec;
+        try {
+          rec = nlohmann::json::parse(read_file(record));
+        } catch (const std::exception&) {
+          rec = nullptr;
+        }
+        const nlohmann::json now = key_parts(stage, job);
+        if (!rec.is_object()) {
+          st.reason = "its record " + (job.out / kJobRecord).string() + " is unreadable";
+        } else if (rec.value("key", "") == sha256_hex(now.dump())) {
+          st.state = JobStatus::State::kUpToDate;
+          st.seconds = rec.value("seconds", 0.0);
+          st.date = rec.value("date", "");
+        } else {
+          // What changed, in the order a user would look for it. Records of older versions
+          // hold only the code and the command line.
+          const std::string modules = changed_modules(rec.value("code", nlohmann::json::object()), now["code"]);
+          if (!modules.empty()) st.reason = "code changed: " + modules;
+          else if (rec.value("args", nlohmann::json()) != now["args"]) st.reason = "command line changed";
+          else if (rec.contains("config") && rec["config"] != now.value("config", nlohmann::json()))
+            st.reason = "what it reads of the configuration file changed";
+          else if (rec.contains("files") && rec["files"] != now.value("files", nlohmann::json()))
+            st.reason = "an input file changed";
+          else if (rec.contains("inputs") && rec["inputs"] != now["inputs"]) {
+            std::string deps;
+            for (const auto& d : stage.depends_on) deps += (deps.empty() ? "'" : ", '") + d + "'";
+            st.reason = "the outputs of stage " + deps + " changed";
+          } else {
+            st.reason = "its key changed (configuration, input files or the outputs of earlier stages)";
+          }
+        }
+      }
+      if (st.state != JobStatus::State::kUpToDate) settled = false;
+      all.push_back(std::move(st));
+    }
+    if (!settled) unsettled.push_back(stage.name);
+  }
+  return all;
 }
 
 std::vector<StageReport> Pipeline::run(int workers) {
@@ -215,6 +307,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
       const Job* job;
       std::string key;
       nlohmann::json code;
+      nlohmann::json parts;
       std::chrono::steady_clock::time_point start;
     };
     std::map<pid_t, Running> running;
@@ -233,7 +326,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
         std::error_code ec;
         fs::remove(out / kJobRecord, ec);
         const pid_t pid = spawn_job(executable_, job.args, root_, job.out, fs::absolute(out / kJobLog));
-        running[pid] = {&job, job_key(stage, job), code_digest(job, code_),
+        running[pid] = {&job, job_key(stage, job), code_digest(job, code_), key_parts(stage, job),
                         std::chrono::steady_clock::now()};
         spdlog::info("  start  {}", job.label);
       }
@@ -278,6 +371,9 @@ std::vector<StageReport> Pipeline::run(int workers) {
         write_file_atomic(out / kJobRecord,
                           nlohmann::json{{"key", r.key}, {"label", r.job->label},
                                          {"args", r.job->args}, {"code", r.code},
+                                         {"inputs", r.parts.value("inputs", nlohmann::json())},
+                                         {"files", r.parts.value("files", nlohmann::json())},
+                                         {"config", r.parts.value("config", nlohmann::json())},
                                          {"seconds", secs},
                                          {"date", utc_timestamp()}}
                                   .dump(2) +

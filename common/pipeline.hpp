@@ -25,6 +25,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,25 @@ struct Stage {
   std::vector<std::string> depends_on;  ///< names of earlier stages whose files are inputs
 };
 
+/// What `run` would do with one job now (Pipeline::status): the dry run of `soilprobe run
+/// --status`, which computes nothing.
+struct JobStatus {
+  enum class State {
+    kUpToDate,  ///< its recorded key equals its current key: run() skips it
+    kToRun,     ///< run() would run it (reason says why)
+    kWaiting,   ///< a stage it depends on has jobs to run: its key is known only after them
+  };
+  State state = State::kToRun;
+  std::string stage;
+  std::string label;
+  std::filesystem::path out;  ///< relative to the run folder
+  double cost = 1.0;          ///< Job::cost
+  /// kToRun: why ("never run", "code changed: dem", ...); kWaiting: the stages it waits for.
+  std::string reason;
+  double seconds = 0.0;  ///< kUpToDate: the seconds the job took when it ran
+  std::string date;      ///< kUpToDate: when it finished (UTC, ISO 8601)
+};
+
 struct StageReport {
   std::string name;
   int jobs_run = 0;
@@ -82,6 +102,9 @@ class Pipeline {
   /// Whether a job's recorded key equals its current key.
   bool is_up_to_date(const Stage& stage, const Job& job) const;
 
+  /// What run() would do with every job, in stage order, without running anything.
+  std::vector<JobStatus> status() const;
+
   /// Runs every stage in order; returns one report per stage. Throws ComputationError
   /// naming the stage, the job, its exit code and its log file when a job fails.
   std::vector<StageReport> run(int workers);
@@ -91,6 +114,9 @@ class Pipeline {
 
  private:
   std::string stage_inputs_digest(const Stage& stage) const;
+  /// What the key of a job is the SHA-256 of (its JSON dump); recorded in .job.json, so that
+  /// status() can say which part changed.
+  nlohmann::json key_parts(const Stage& stage, const Job& job) const;
   std::filesystem::path root_;
   std::filesystem::path executable_;
   CodeFingerprint code_;

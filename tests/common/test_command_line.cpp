@@ -95,3 +95,17 @@ TEST(CommandLine, ABadLogLevelIsNamed) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("loud"), std::string::npos) << r.output;
 }
+
+// `run --status` is a dry run: it lists the plan and creates no job folder.
+TEST(CommandLine, RunStatusListsThePlanAndRunsNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / "soilprobe_cli_run_status";
+  std::filesystem::remove_all(dir);
+  const Result r = run("run --quick --status --out " + dir.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("0 up to date"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stage 1/"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("to run      sample n=25 seed=1: never run"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("waiting     calibration: after stage 'dem'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("time left: about"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "sample")) << "a dry run made a job folder";
+}

@@ -181,6 +181,82 @@ TEST(Pipeline, AFailedJobStopsTheRunAfterItsStageAndTheRerunResumes) {
   EXPECT_EQ(f.calls("c"), 1);
 }
 
+// `run --status`: what a run would do with each job and why, computing nothing.
+TEST(Pipeline, StatusSaysWhatARunWouldDoAndWhyAndRunsNothing) {
+  using State = JobStatus::State;
+  Fixture f;
+  auto states = [](const std::vector<JobStatus>& st) {
+    std::vector<State> s;
+    for (const auto& j : st) s.push_back(j.state);
+    return s;
+  };
+  // Nothing ran: a is to run, every job of b waits for it.
+  auto st = f.make().status();
+  ASSERT_EQ(st.size(), 4u);
+  EXPECT_EQ(states(st), (std::vector<State>{State::kToRun, State::kWaiting, State::kWaiting, State::kWaiting}));
+  EXPECT_EQ(st[0].reason, "never run");
+  EXPECT_EQ(st[0].stage, "a");
+  EXPECT_EQ(st[2].label, "b2");
+  EXPECT_EQ(st[2].out, fs::path("b/2"));
+  EXPECT_EQ(st[3].reason, "after stage 'a'");
+  EXPECT_FALSE(fs::exists(f.root / "calls.txt"));
+
+  // After a run everything is up to date, with the seconds and date of its record.
+  f.make().run(2);
+  st = f.make().status();
+  EXPECT_EQ(states(st), std::vector<State>(4, State::kUpToDate));
+  for (const auto& j : st) {
+    const auto rec = nlohmann::json::parse(read_file(f.root / j.out / ".job.json"));
+    EXPECT_EQ(j.seconds, rec.at("seconds").get<double>()) << j.label;
+    EXPECT_EQ(j.date, rec.at("date").get<std::string>()) << j.label;
+    EXPECT_FALSE(j.date.empty());
+  }
+
+  // A code change reruns the jobs that run the module, and status names it.
+  f.code["calibration"] = "k2";
+  st = f.make().status();
+  EXPECT_EQ(states(st), (std::vector<State>{State::kUpToDate, State::kToRun, State::kUpToDate, State::kToRun}));
+  EXPECT_EQ(st[1].reason, "code changed: calibration");
+  f.code["calibration"] = "k1";
+
+  // A changed command line of a: a reruns, and b waits for its outputs.
+  st = f.make("2").status();
+  EXPECT_EQ(states(st), (std::vector<State>{State::kToRun, State::kWaiting, State::kWaiting, State::kWaiting}));
+  EXPECT_EQ(st[0].reason, "command line changed");
+
+  // A changed input file of a (its key holds the file's checksum).
+  write_file_atomic(f.root / "cfg.toml", "x = 1\n");
+  st = f.make().status();
+  EXPECT_EQ(st[0].reason, "an input file changed");
+  fs::remove(f.root / "cfg.toml");
+
+  // New outputs of stage a (edited by hand here): a stays up to date, b is to run.
+  write_file_atomic(f.root / "a" / "result.txt", "edited");
+  st = f.make().status();
+  EXPECT_EQ(states(st), (std::vector<State>{State::kUpToDate, State::kToRun, State::kToRun, State::kToRun}));
+  EXPECT_EQ(st[1].reason, "the outputs of stage 'a' changed");
+
+  // A job that failed has a log and no record.
+  write_file_atomic(f.root / "FAIL_b2", "");
+  EXPECT_THROW(f.make().run(1), ComputationError);
+  st = f.make().status();
+  EXPECT_EQ(states(st), (std::vector<State>{State::kUpToDate, State::kUpToDate, State::kToRun, State::kUpToDate}));
+  EXPECT_NE(st[2].reason.find("did not finish when it last ran"), std::string::npos) << st[2].reason;
+  EXPECT_NE(st[2].reason.find("b/2/.log.txt"), std::string::npos) << st[2].reason;
+
+  // An unreadable record.
+  write_file_atomic(f.root / "b" / "1" / ".job.json", "{not json");
+  st = f.make().status();
+  EXPECT_EQ(st[1].state, State::kToRun);
+  EXPECT_NE(st[1].reason.find("unreadable"), std::string::npos) << st[1].reason;
+
+  // status() ran nothing: the only runs are those of the two run() calls (a once; stage b
+  // twice, the second time because of the edited output of a, when b2 failed).
+  EXPECT_EQ(f.calls("a"), 1);
+  EXPECT_EQ(f.calls("b1"), 2);
+  EXPECT_EQ(f.calls("b2"), 2);
+}
+
 TEST(Pipeline, TheLongestJobsOfAStageStartFirst) {
   Fixture f;
   Pipeline p(f.root, f.exe, f.fingerprints());

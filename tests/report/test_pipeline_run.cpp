@@ -70,6 +70,18 @@ TEST(PipelineRun, QuickRunIsKilledResumedAndThenUpToDate) {
   EXPECT_FALSE(fs::exists(run / "report" / "index.html"));
   const std::string sample_key = slurp(sample_record);
 
+  // 1b. The dry run of the killed run (`--status`): the sample is up to date, the DEM jobs
+  // are to run (the one that was killed "did not finish"), the later stages wait; it runs
+  // nothing and writes no record.
+  const auto dry = run_shell(soilprobe_exe() + " run --quick --status --out '" + run.string() + "' 2>&1");
+  ASSERT_EQ(dry.code, 0) << dry.output;
+  EXPECT_NE(dry.output.find(": 1 up to date ("), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("up to date  sample n=25 seed=1 ("), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("to run      DEM "), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("waiting     calibration: after stage 'dem'"), std::string::npos) << dry.output;
+  EXPECT_EQ(slurp(sample_record), sample_key);
+  EXPECT_FALSE(fs::exists(run / "calibration")) << dry.output;
+
   // 2. Resume: the sample is not recomputed, everything else runs, the report is written.
   const auto t1 = std::chrono::steady_clock::now();
   const auto second = run_shell(soilprobe_exe() + " run --quick --out '" + run.string() + "' 2>&1");
@@ -98,6 +110,10 @@ TEST(PipelineRun, QuickRunIsKilledResumedAndThenUpToDate) {
   ASSERT_EQ(third.code, 0) << third.output;
   EXPECT_NE(third.output.find("(0 jobs run,"), std::string::npos) << third.output;
   EXPECT_EQ(fs::last_write_time(report), report_before);
+  const auto done = run_shell(soilprobe_exe() + " run --quick --status --out '" + run.string() + "' 2>&1");
+  ASSERT_EQ(done.code, 0) << done.output;
+  EXPECT_NE(done.output.find(" 0 to run, 0 waiting for earlier stages"), std::string::npos) << done.output;
+  EXPECT_NE(done.output.find("time left: about 00:00"), std::string::npos) << done.output;
 }
 
 // Bad options of the pipeline stop it before any job starts, naming the option.
