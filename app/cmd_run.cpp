@@ -94,7 +94,9 @@ class RunCommand final : public soilprobe::cli::Command {
   int run(const soilprobe::cli::CommandContext& ctx) override {
     if (quick_) apply_quick();
     validate();
-    const fs::path exe = fs::read_symlink("/proc/self/exe");
+    // The jobs run this executable's own file, even if build/bin/soilprobe is rebuilt while
+    // the run lasts: their keys hold this build's code fingerprints (Pipeline::run).
+    const fs::path exe = "/proc/self/exe";
     soilprobe::pipeline::Pipeline pipe(ctx.out, exe, [](const std::string& module) {
       return soilprobe::code_fingerprint(module);
     });

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -35,10 +36,33 @@ bool is_bookkeeping(const fs::path& p) {
   return !name.empty() && name[0] == '.';
 }
 
-// Starts `exe args... --out out` in the folder `cwd`, stdout and stderr to `log`.
-pid_t spawn_job(const fs::path& exe, const std::vector<std::string>& args, const fs::path& cwd,
-                const fs::path& out, const fs::path& log) {
-  std::vector<std::string> argv_s{exe.string()};
+// The executable file the jobs of one run() execute, held open for the whole run. A job is
+// started through /proc/self/fd/<fd>, i.e. from this very file, not from whatever its path
+// names by then: a rebuild during a long run replaces build/bin/soilprobe by a new file (the
+// linker writes a new inode), and a job started after it would otherwise run new code under
+// the keys, i.e. the code fingerprints, of the old. The descriptor is inherited by the jobs
+// (not close-on-exec): a script is run by its interpreter from that same path.
+class HeldExecutable {
+ public:
+  explicit HeldExecutable(const fs::path& exe) : fd_(::open(exe.c_str(), O_RDONLY)) {
+    if (fd_ < 0)
+      throw ComputationError("cannot open the executable '" + exe.string() + "' the jobs run: " +
+                             std::strerror(errno));
+  }
+  ~HeldExecutable() { ::close(fd_); }
+  HeldExecutable(const HeldExecutable&) = delete;
+  HeldExecutable& operator=(const HeldExecutable&) = delete;
+  fs::path path() const { return "/proc/self/fd/" + std::to_string(fd_); }
+
+ private:
+  int fd_;
+};
+
+// Starts `exe args... --out out` in the folder `cwd`, stdout and stderr to `log`; `argv0` is
+// the name the job sees as argv[0] (the executable's own path).
+pid_t spawn_job(const fs::path& exe, const std::string& argv0, const std::vector<std::string>& args,
+                const fs::path& cwd, const fs::path& out, const fs::path& log) {
+  std::vector<std::string> argv_s{argv0};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   argv_s.push_back("--out");
   argv_s.push_back(out.string());
@@ -54,7 +78,7 @@ pid_t spawn_job(const fs::path& exe, const std::vector<std::string>& args, const
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw ComputationError("cannot start '" + exe.string() + "': " + std::strerror(rc));
+  if (rc != 0) throw ComputationError("cannot start '" + argv0 + "': " + std::strerror(rc));
   return pid;
 }
 
@@ -260,6 +284,12 @@ std::vector<JobStatus> Pipeline::status() const {
 
 std::vector<StageReport> Pipeline::run(int workers) {
   workers = std::max(1, workers);
+  const HeldExecutable held(executable_);
+  // argv[0] of the jobs: the executable's path (resolved when it is /proc/self/exe).
+  std::error_code link_error;
+  const fs::path resolved =
+      fs::is_symlink(executable_, link_error) ? fs::read_symlink(executable_, link_error) : executable_;
+  const std::string argv0 = (link_error ? executable_ : resolved).string();
   double total_cost = 0.0;
   for (const auto& s : stages_)
     for (const auto& j : s.jobs) total_cost += j.cost;
@@ -325,7 +355,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
         fs::create_directories(out);
         std::error_code ec;
         fs::remove(out / kJobRecord, ec);
-        const pid_t pid = spawn_job(executable_, job.args, root_, job.out, fs::absolute(out / kJobLog));
+        const pid_t pid = spawn_job(held.path(), argv0, job.args, root_, job.out, fs::absolute(out / kJobLog));
         running[pid] = {&job, job_key(stage, job), code_digest(job, code_), key_parts(stage, job),
                         std::chrono::steady_clock::now()};
         spdlog::info("  start  {}", job.label);

@@ -89,7 +89,9 @@ using CodeFingerprint = std::function<std::string(const std::string& module)>;
 class Pipeline {
  public:
   /// `root` is the run folder; `executable` the program every job runs, `code` the
-  /// fingerprints of its modules.
+  /// fingerprints of its modules. run() opens the executable when it starts and starts every
+  /// job from that open file, so replacing the file during a run (a rebuild) does not change
+  /// what the jobs run; `soilprobe run` passes /proc/self/exe, the file it runs itself.
   Pipeline(std::filesystem::path root, std::filesystem::path executable, CodeFingerprint code);
 
   /// Appends a stage; its dependencies must already be added and every job must name known

@@ -25,7 +25,8 @@ namespace {
 
 // A stand-in for the soilprobe executable: `fake NAME VALUE --out DIR` appends NAME to
 // calls.txt (so the test counts runs), writes DIR/result.txt = VALUE, and fails if the
-// file FAIL_<NAME> exists in the run folder.
+// file FAIL_<NAME> exists in the run folder; if REPLACE_<NAME> exists, it is renamed over
+// the stand-in itself (what a rebuild does to build/bin/soilprobe).
 struct Fixture {
   fs::path root;
   fs::path exe;
@@ -38,6 +39,7 @@ struct Fixture {
     write_file_atomic(exe, "#!/bin/sh\nroot='" + root.string() +
                                "'\necho \"$1\" >> \"$root/calls.txt\"\n"
                                "[ -e \"$root/FAIL_$1\" ] && exit 7\n"
+                               "[ -e \"$root/REPLACE_$1\" ] && mv \"$root/REPLACE_$1\" \"$root/fake.sh\"\n"
                                "mkdir -p \"$4\" && printf '%s' \"$2\" > \"$4/result.txt\"\n");
     fs::permissions(exe, fs::perms::owner_all);
   }
@@ -255,6 +257,26 @@ TEST(Pipeline, StatusSaysWhatARunWouldDoAndWhyAndRunsNothing) {
   EXPECT_EQ(f.calls("a"), 1);
   EXPECT_EQ(f.calls("b1"), 2);
   EXPECT_EQ(f.calls("b2"), 2);
+}
+
+// A rebuild during a long run replaces the executable's file; the jobs started after it
+// still run the file the run started with (their keys hold its code fingerprints).
+TEST(Pipeline, AnExecutableReplacedDuringTheRunDoesNotChangeWhatItsJobsRun) {
+  Fixture f;
+  write_file_atomic(f.root / "REPLACE_a", "#!/bin/sh\necho replaced >> '" + (f.root / "calls.txt").string() +
+                                              "'\nexit 9\n");
+  fs::permissions(f.root / "REPLACE_a", fs::perms::owner_all);
+  const auto reports = f.make().run(2);  // job a replaces the file; stage b runs after it
+  ASSERT_EQ(reports.size(), 2u);
+  EXPECT_EQ(reports[1].jobs_run, 3);
+  EXPECT_FALSE(fs::exists(f.root / "REPLACE_a"));
+  EXPECT_EQ(f.calls("replaced"), 0);
+  EXPECT_EQ(f.calls("b2"), 1);
+  EXPECT_EQ(read_file(f.root / "b/2/result.txt"), "y");
+  // The next run starts from the new file.
+  fs::remove(f.root / "b/1/.job.json");
+  EXPECT_THROW(f.make().run(1), ComputationError);
+  EXPECT_EQ(f.calls("replaced"), 1);
 }
 
 TEST(Pipeline, TheLongestJobsOfAStageStartFirst) {
