@@ -421,6 +421,9 @@ class RunCommand final : public soilprobe::cli::Command {
                 "%d to run, %d waiting for earlier stages\n",
                 out.string().c_str(), all.size(), pipe.stages().size(), done, done_seconds, to_run,
                 waiting);
+    if (pipe.in_use())
+      std::printf("in use: a run works in this folder now (or jobs of a killed one still run), so a "
+                  "job that 'did not finish' may be running\n");
     std::printf("time left: about %s on %d worker(s) (the jobs' cost guesses%s)\n",
                 soilprobe::Progress::format_duration(left_cost * rate / workers_).c_str(), workers_,
                 done_cost > 0.0 ? ", rescaled by the seconds of the finished jobs" : "");

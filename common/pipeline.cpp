@@ -1,12 +1,15 @@
 #include "common/pipeline.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -30,6 +33,76 @@ namespace {
 
 constexpr const char* kJobRecord = ".job.json";
 constexpr const char* kJobLog = ".log.txt";
+constexpr const char* kRunLock = ".run.lock";
+
+// The run folder's lock: flock(LOCK_EX) on <root>/.run.lock for the whole of run(), on a
+// descriptor the jobs inherit (not close-on-exec), so the lock lasts until the run AND every
+// job it started have ended. A second run on the same folder, or one started while the jobs
+// of a killed run still write into it, is refused instead of writing the same files.
+class RunLock {
+ public:
+  explicit RunLock(const fs::path& root) {
+    fs::create_directories(root);
+    const fs::path path = root / kRunLock;
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ < 0)
+      throw ComputationError("cannot open the lock file '" + path.string() + "': " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int e = errno;
+      ::close(fd_);
+      if (e == EWOULDBLOCK)
+        throw ComputationError("the run folder '" + root.string() +
+                               "' is in use: another `soilprobe run` works in it, or jobs of one that "
+                               "was killed are still running (they hold " + path.string() +
+                               "); wait for them or stop them, then run again");
+      throw ComputationError("cannot lock '" + path.string() + "': " + std::strerror(e));
+    }
+  }
+  ~RunLock() { ::close(fd_); }
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+  // Whether a run (or a job of one) holds the lock of `root` now.
+  static bool held(const fs::path& root) {
+    const int fd = ::open((root / kRunLock).c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    const bool busy = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+    ::close(fd);
+    return busy;
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+// SIGINT, SIGTERM and SIGHUP during run(): the handler only records the signal; the job loop
+// sees it, starts nothing more, stops the running jobs (SIGTERM, then SIGKILL after a grace
+// period), waits for them, and the process then dies by the same signal (the convention of
+// make and the shells). Without this a `kill` of the pipeline left its jobs running on as
+// orphans, writing into the run folder.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void record_stop_signal(int sig) { g_stop_signal = sig; }
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = record_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < kCount; ++k) ::sigaction(kSignals[k], &sa, &old_[k]);
+  }
+  ~StopSignals() {
+    for (int k = 0; k < kCount; ++k) ::sigaction(kSignals[k], &old_[k], nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  static constexpr int kCount = 3;
+  static constexpr int kSignals[kCount] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[kCount];
+};
 
 bool is_bookkeeping(const fs::path& p) {
   const std::string name = p.filename().string();
@@ -210,6 +283,41 @@ std::string changed_modules(const nlohmann::json& recorded, const nlohmann::json
 
 }  // namespace
 
+namespace {
+
+// After a stop signal: SIGTERM to every running job, up to 10 s for them to end, SIGKILL to
+// the rest, then the process dies by `sig` (the lock goes with the last job).
+[[noreturn]] void stop_jobs_and_die(int sig, const std::vector<pid_t>& jobs) {
+  spdlog::warn("run: stopped by signal {} ({}); stopping {} running job(s), which rerun next time",
+               sig, strsignal(sig), jobs.size());
+  for (pid_t p : jobs) ::kill(p, SIGTERM);
+  std::vector<pid_t> left = jobs;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!left.empty()) {
+    int status = 0;
+    const pid_t p = ::waitpid(-1, &status, WNOHANG);
+    if (p > 0) {
+      left.erase(std::remove(left.begin(), left.end(), p), left.end());
+      continue;
+    }
+    if (p < 0) break;  // no children left
+    if (std::chrono::steady_clock::now() > deadline) {
+      for (pid_t q : left) ::kill(q, SIGKILL);
+      for (pid_t q : left) ::waitpid(q, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  spdlog::default_logger()->flush();
+  std::signal(sig, SIG_DFL);
+  ::raise(sig);
+  std::_Exit(128 + sig);
+}
+
+}  // namespace
+
+bool Pipeline::in_use() const { return RunLock::held(root_); }
+
 std::vector<JobStatus> Pipeline::status() const {
   std::vector<JobStatus> all;
   // Stages with a job that is not up to date: their outputs may still change, so the keys
@@ -284,6 +392,8 @@ std::vector<JobStatus> Pipeline::status() const {
 
 std::vector<StageReport> Pipeline::run(int workers) {
   workers = std::max(1, workers);
+  const RunLock lock(root_);
+  const StopSignals stop_signals;
   const HeldExecutable held(executable_);
   // argv[0] of the jobs: the executable's path (resolved when it is /proc/self/exe).
   std::error_code link_error;
@@ -348,8 +458,8 @@ std::vector<StageReport> Pipeline::run(int workers) {
     // A failed job does not stop the others of its stage (they are independent, like
     // `make -k`): an hour of envelopes is not lost to one state that would not relax. The run
     // stops after the stage.
-    while (next < todo.size() || !running.empty()) {
-      while (next < todo.size() && static_cast<int>(running.size()) < workers) {
+    while ((next < todo.size() || !running.empty()) && !g_stop_signal) {
+      while (next < todo.size() && static_cast<int>(running.size()) < workers && !g_stop_signal) {
         const Job& job = *todo[next++];
         const fs::path out = root_ / job.out;
         fs::create_directories(out);
@@ -365,7 +475,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
       // the overall estimate. Long single jobs (a 20-minute sample) stay visible this way.
       int status = 0;
       pid_t pid = 0;
-      while ((pid = ::waitpid(-1, &status, WNOHANG)) == 0) {
+      while ((pid = ::waitpid(-1, &status, WNOHANG)) == 0 && !g_stop_signal) {
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
         if (std::chrono::steady_clock::now() - last_beat < std::chrono::duration<double>(heartbeat_s_))
           continue;
@@ -389,6 +499,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
         }
       }
       if (pid < 0) break;
+      if (pid == 0) continue;  // a stop signal: handled after the loop
       auto it = running.find(pid);
       if (it == running.end()) continue;
       const Running r = it->second;
@@ -424,6 +535,11 @@ std::vector<StageReport> Pipeline::run(int workers) {
                     std::to_string(code) + " (log: " + (out / kJobLog).string() + ")";
         ++failed_jobs;
       }
+    }
+    if (g_stop_signal) {
+      std::vector<pid_t> pids;
+      for (const auto& [p, r] : running) pids.push_back(p);
+      stop_jobs_and_die(static_cast<int>(g_stop_signal), pids);
     }
     rep.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start).count();

@@ -106,9 +106,15 @@ class Pipeline {
 
   /// What run() would do with every job, in stage order, without running anything.
   std::vector<JobStatus> status() const;
+  /// Whether a run works in the folder now: run() or a job it started (also one left over
+  /// from a killed run) holds the folder's lock, <root>/.run.lock.
+  bool in_use() const;
 
   /// Runs every stage in order; returns one report per stage. Throws ComputationError
-  /// naming the stage, the job, its exit code and its log file when a job fails.
+  /// naming the stage, the job, its exit code and its log file when a job fails, and when
+  /// the folder is in use (in_use()). On SIGINT, SIGTERM or SIGHUP it starts no more jobs,
+  /// stops the running ones (SIGTERM, SIGKILL after 10 s), waits for them and then dies by
+  /// the same signal; finished jobs stay finished.
   std::vector<StageReport> run(int workers);
 
   /// Seconds between the progress lines printed while jobs run (default 30).

@@ -11,6 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
+#include <thread>
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "common/atomic_file.hpp"
 #include "common/code_fingerprint.hpp"
@@ -277,6 +283,105 @@ TEST(Pipeline, AnExecutableReplacedDuringTheRunDoesNotChangeWhatItsJobsRun) {
   fs::remove(f.root / "b/1/.job.json");
   EXPECT_THROW(f.make().run(1), ComputationError);
   EXPECT_EQ(f.calls("replaced"), 1);
+}
+
+namespace {
+
+// A pipeline of one stage with one job, "slow", whose stand-in writes its pid to pid_slow
+// and then sleeps for 60 s while the file SLOW exists in the run folder.
+struct SlowJob {
+  Fixture f;
+  fs::path script = f.root / "slow.sh";
+  SlowJob() {
+    write_file_atomic(script, "#!/bin/sh\nroot='" + f.root.string() +
+                                  "'\necho $$ > \"$root/pid_$1.new\" && mv \"$root/pid_$1.new\" \"$root/pid_$1\"\n"
+                                  "[ -e \"$root/SLOW\" ] && exec sleep 60\n"
+                                  "mkdir -p \"$4\" && printf done > \"$4/result.txt\"\n");
+    fs::permissions(script, fs::perms::owner_all);
+    write_file_atomic(f.root / "SLOW", "");
+  }
+  Pipeline make() const {
+    Pipeline p(f.root, script, f.fingerprints());
+    p.add_stage({"s", {{"slow", {"slow", "1"}, "s", 1.0, {}, {"common"}, ""}}, {}});
+    return p;
+  }
+  // Runs the pipeline in a child process; returns its pid once the job has started.
+  pid_t start() const {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      try {
+        make().run(1);
+      } catch (...) {
+        std::_Exit(3);
+      }
+      std::_Exit(0);
+    }
+    for (int k = 0; k < 200 && !fs::exists(f.root / "pid_slow"); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return child;
+  }
+  pid_t job_pid() const { return std::stoi(read_file(f.root / "pid_slow")); }
+};
+
+bool alive(pid_t pid) { return ::kill(pid, 0) == 0; }
+
+}  // namespace
+
+// `kill <pipeline>` (SIGTERM) stops its running jobs too and the pipeline dies by the
+// signal; before, the jobs ran on as orphans, writing into the run folder.
+TEST(Pipeline, AStopSignalStopsTheRunningJobsAndTheRunDiesByIt) {
+  SlowJob s;
+  const pid_t child = s.start();
+  ASSERT_TRUE(fs::exists(s.f.root / "pid_slow")) << "the job did not start";
+  const pid_t job = s.job_pid();
+  EXPECT_TRUE(alive(job));
+  ASSERT_EQ(::kill(child, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit status " << status;
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  EXPECT_FALSE(alive(job)) << "the job outlived the pipeline";
+  EXPECT_FALSE(fs::exists(s.f.root / "s" / ".job.json"));
+  EXPECT_FALSE(s.make().in_use());
+}
+
+// While any job of a run is alive (also one orphaned by a SIGKILL of the pipeline), a second
+// run on the same folder is refused, and status() says the folder is in use.
+TEST(Pipeline, ASecondRunIsRefusedWhileAnyJobOfTheFirstRuns) {
+  // This test process adopts the orphan (a subreaper), so that it can reap it below
+  // whatever the container's init does with orphans.
+  ASSERT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
+  struct NoSubreaper {
+    ~NoSubreaper() { ::prctl(PR_SET_CHILD_SUBREAPER, 0); }
+  } restore;
+  SlowJob s;
+  const pid_t child = s.start();
+  ASSERT_TRUE(fs::exists(s.f.root / "pid_slow")) << "the job did not start";
+  const pid_t job = s.job_pid();
+  EXPECT_TRUE(s.make().in_use());
+  try {
+    s.make().run(1);
+    FAIL() << "a second run on a folder in use";
+  } catch (const ComputationError& e) {
+    EXPECT_NE(std::string(e.what()).find("is in use"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(".run.lock"), std::string::npos) << e.what();
+  }
+  // SIGKILL cannot be handled: the job is orphaned and keeps the folder locked.
+  ASSERT_EQ(::kill(child, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(alive(job));
+  EXPECT_TRUE(s.make().in_use());
+  EXPECT_THROW(s.make().run(1), ComputationError);
+  // Once the orphan has ended, the folder is free and the job runs again.
+  ::kill(job, SIGKILL);
+  ASSERT_EQ(::waitpid(job, &status, 0), job);
+  ASSERT_FALSE(alive(job));
+  EXPECT_FALSE(s.make().in_use());
+  fs::remove(s.f.root / "SLOW");
+  const auto reports = s.make().run(1);
+  EXPECT_EQ(reports[0].jobs_run, 1);
+  EXPECT_EQ(read_file(s.f.root / "s" / "result.txt"), "done");
 }
 
 TEST(Pipeline, TheLongestJobsOfAStageStartFirst) {
