@@ -89,6 +89,7 @@ class StopSignals {
     g_stop_signal = 0;
     struct sigaction sa {};
     sa.sa_handler = record_stop_signal;
+    sa.sa_flags = SA_RESTART;  // the job loop polls the flag; no call needs to be interrupted
     sigemptyset(&sa.sa_mask);
     for (int k = 0; k < kCount; ++k) ::sigaction(kSignals[k], &sa, &old_[k]);
   }
