@@ -247,6 +247,10 @@ class CalibrateCommand final : public cli::Command {
       const LawFit fit = calibrate_law(info, {envelopes, biaxial}, o);
       progress.finish();
       spdlog::info("{}: {} evaluations in {:.1f} s", law, fit.evaluations, fit.seconds);
+      if (!fit.model.fit.covariance_ok)
+        spdlog::warn("{}: no standard errors or confidence intervals: {} (fewer fitted "
+                     "parameters, --fit, or more kinds of data would determine them)",
+                     law, fit.model.fit.covariance_message);
       params.add_model(law, fit.model);
       fit.table.write(ctx.out / ("law_" + tag + "_fit.csv"), prov);
       law_groups_[law] = fit.groups_json();

@@ -2,6 +2,8 @@
 #include "calibration/covariance.hpp"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
+#include <spdlog/spdlog.h>
 
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
@@ -144,6 +146,18 @@ FitSummary summarize_fit(const std::string& model, ceres::Problem& problem, doub
       layout.units.size() != layout.names.size())
     throw std::logic_error("summarize_fit: reported layout does not match the parameter map");
 
+  // Ceres reports a rank-deficient J^T J itself, through glog at ERROR level on stderr
+  // ("Error: Covariance matrix is near rank deficient ..."), which in a calibration log
+  // reads like a failure. The outcome is ours to report (covariance_message below), so
+  // glog is quiet during Compute unless the log level is debug. (The calibration runs on
+  // one thread, so saving and restoring the flag is safe.)
+  struct QuietGlog {
+    int saved = FLAGS_minloglevel;
+    QuietGlog() {
+      if (!spdlog::should_log(spdlog::level::debug)) FLAGS_minloglevel = google::GLOG_FATAL;
+    }
+    ~QuietGlog() { FLAGS_minloglevel = saved; }
+  };
   ceres::Covariance::Options copt;
   copt.algorithm_type = ceres::DENSE_SVD;
   copt.null_space_rank = 0;  // fail (rather than pseudo-invert) on a rank-deficient J^T J
@@ -153,7 +167,12 @@ FitSummary summarize_fit(const std::string& model, ceres::Problem& problem, doub
   // The unit-variance covariance (J^T J)^-1 of the problem's residuals (normalized units),
   // times the residual variance in the same normalized units.
   const double s2_internal = s.residual_variance / (residual_scale * residual_scale);
-  if (covariance.Compute(blocks, &problem)) {
+  bool computed = false;
+  {
+    const QuietGlog quiet;
+    computed = covariance.Compute(blocks, &problem);
+  }
+  if (computed) {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(k, k);
     covariance.GetCovarianceBlock(block, block, c.data());
     cov_int = c * s2_internal;
