@@ -405,11 +405,12 @@ class RunCommand final : public soilprobe::cli::Command {
     using State = soilprobe::pipeline::JobStatus::State;
     const auto all = pipe.status();
     int done = 0, to_run = 0, waiting = 0;
-    double done_seconds = 0.0, done_cost = 0.0, left_cost = 0.0;
+    double done_seconds = 0.0, done_cpu = 0.0, done_cost = 0.0, left_cost = 0.0;
     for (const auto& j : all) {
       if (j.state == State::kUpToDate) {
         ++done;
         done_seconds += j.seconds;
+        done_cpu += std::max(0.0, j.cpu_seconds);
         done_cost += j.cost;
       } else {
         left_cost += j.cost;
@@ -417,10 +418,10 @@ class RunCommand final : public soilprobe::cli::Command {
       }
     }
     const double rate = done_cost > 0.0 ? done_seconds / done_cost : 1.0;
-    std::printf("run folder %s: %zu job(s) in %zu stage(s): %d up to date (%.1f s of job time), "
-                "%d to run, %d waiting for earlier stages\n",
-                out.string().c_str(), all.size(), pipe.stages().size(), done, done_seconds, to_run,
-                waiting);
+    std::printf("run folder %s: %zu job(s) in %zu stage(s): %d up to date (%.1f s of job time, "
+                "%.1f s of CPU), %d to run, %d waiting for earlier stages\n",
+                out.string().c_str(), all.size(), pipe.stages().size(), done, done_seconds, done_cpu,
+                to_run, waiting);
     if (pipe.in_use())
       std::printf("in use: a run works in this folder now (or jobs of a killed one still run), so a "
                   "job that 'did not finish' may be running\n");
@@ -433,7 +434,10 @@ class RunCommand final : public soilprobe::cli::Command {
       std::printf("stage %zu/%zu '%s'\n", stage_no, pipe.stages().size(), stage.name.c_str());
       for (std::size_t n = 0; n < stage.jobs.size(); ++n, ++k) {
         const auto& j = all[k];
-        if (j.state == State::kUpToDate)
+        if (j.state == State::kUpToDate && j.cpu_seconds >= 0.0)
+          std::printf("  up to date  %s (%.1f s, %.1f s CPU, finished %s)\n", j.label.c_str(), j.seconds,
+                      j.cpu_seconds, j.date.c_str());
+        else if (j.state == State::kUpToDate)
           std::printf("  up to date  %s (%.1f s, finished %s)\n", j.label.c_str(), j.seconds, j.date.c_str());
         else
           std::printf("  %-10s  %s: %s\n", j.state == State::kToRun ? "to run" : "waiting", j.label.c_str(),

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -104,6 +105,11 @@ class StopSignals {
   static constexpr int kSignals[kCount] = {SIGINT, SIGTERM, SIGHUP};
   struct sigaction old_[kCount];
 };
+
+double cpu_seconds(const struct rusage& u) {
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 bool is_bookkeeping(const fs::path& p) {
   const std::string name = p.filename().string();
@@ -363,6 +369,7 @@ std::vector<JobStatus> Pipeline::status() const {
         } else if (rec.value("key", "") == sha256_hex(now.dump())) {
           st.state = JobStatus::State::kUpToDate;
           st.seconds = rec.value("seconds", 0.0);
+          st.cpu_seconds = rec.value("cpu_seconds", -1.0);
           st.date = rec.value("date", "");
         } else {
           // What changed, in the order a user would look for it. Records of older versions
@@ -476,7 +483,11 @@ std::vector<StageReport> Pipeline::run(int workers) {
       // the overall estimate. Long single jobs (a 20-minute sample) stay visible this way.
       int status = 0;
       pid_t pid = 0;
-      while ((pid = ::waitpid(-1, &status, WNOHANG)) == 0 && !g_stop_signal) {
+      // wait4: also the job's CPU time (user + system, of all its threads and of the
+      // processes it waited for), which unlike the wall time does not grow when the machine
+      // is shared or the run is stopped for a while (SIGSTOP).
+      struct rusage usage {};
+      while ((pid = ::wait4(-1, &status, WNOHANG, &usage)) == 0 && !g_stop_signal) {
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
         if (std::chrono::steady_clock::now() - last_beat < std::chrono::duration<double>(heartbeat_s_))
           continue;
@@ -517,6 +528,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
                                          {"files", r.parts.value("files", nlohmann::json())},
                                          {"config", r.parts.value("config", nlohmann::json())},
                                          {"seconds", secs},
+                                         {"cpu_seconds", cpu_seconds(usage)},
                                          {"date", utc_timestamp()}}
                                   .dump(2) +
                               "\n");

@@ -12,7 +12,8 @@
 //    one that changes a module (say the DEM engine) reruns the jobs that run it and, through
 //    their new output files, what depends on them;
 //  * when a job finishes with exit code 0 its key is written (atomically) to
-//    <job out>/.job.json (with the fingerprints it was made with); a rerun skips every job
+//    <job out>/.job.json (with the fingerprints it was made with, the parts of the key, and
+//    the job's wall and CPU seconds); a rerun skips every job
 //    whose recorded key equals its current key, so a stage whose code, inputs and
 //    configuration did not change costs nothing, and a killed run resumes at the first
 //    unfinished job;
@@ -71,7 +72,9 @@ struct JobStatus {
   double cost = 1.0;          ///< Job::cost
   /// kToRun: why ("never run", "code changed: dem", ...); kWaiting: the stages it waits for.
   std::string reason;
-  double seconds = 0.0;  ///< kUpToDate: the seconds the job took when it ran
+  double seconds = 0.0;  ///< kUpToDate: the seconds the job took when it ran (wall time)
+  /// kUpToDate: its CPU time (user + system) when it ran; -1 for records without it.
+  double cpu_seconds = -1.0;
   std::string date;      ///< kUpToDate: when it finished (UTC, ISO 8601)
 };
 

@@ -835,13 +835,15 @@ def section_provenance(run):
         except (OSError, ValueError):
             continue
         jobs.append([os.path.relpath(os.path.dirname(path), run), j.get("label", ""),
-                     "soilprobe " + " ".join(j.get("args", [])), j.get("seconds"), j.get("date", "")])
+                     "soilprobe " + " ".join(j.get("args", [])), j.get("seconds"),
+                     j.get("cpu_seconds", "?"), j.get("date", "")])
     if jobs:
         total = sum(r[3] for r in jobs if isinstance(r[3], (int, float)))
+        cpu = sum(r[4] for r in jobs if isinstance(r[4], (int, float)))
         out += (f"<h3>Pipeline jobs (from each folder's .job.json; {len(jobs)} jobs, "
-                f"{fmt(total)} s of job time)</h3>")
+                f"{fmt(total)} s of job time, {fmt(cpu)} s of CPU)</h3>")
         out += table_html(["folder", "job", "command (run in the run folder, with --out FOLDER)",
-                           "seconds", "finished"], jobs)
+                           "seconds", "CPU seconds", "finished"], jobs)
     return out
 
 

@@ -384,6 +384,35 @@ TEST(Pipeline, ASecondRunIsRefusedWhileAnyJobOfTheFirstRuns) {
   EXPECT_EQ(read_file(s.f.root / "s" / "result.txt"), "done");
 }
 
+// A job's record holds its wall time and its CPU time (wait4), which a stopped or shared
+// machine does not inflate: a job that sleeps has wall time and almost no CPU time.
+TEST(Pipeline, AJobRecordHoldsItsWallAndCpuSeconds) {
+  Fixture f;
+  const fs::path script = f.root / "work.sh";
+  write_file_atomic(script,
+                    "#!/bin/sh\n"
+                    "if [ \"$1\" = busy ]; then i=0; while [ $i -lt 1000000 ]; do i=$((i+1)); done; fi\n"
+                    "if [ \"$1\" = idle ]; then sleep 0.6; fi\n"
+                    "mkdir -p \"$4\" && printf '%s' \"$1\" > \"$4/result.txt\"\n");
+  fs::permissions(script, fs::perms::owner_all);
+  Pipeline p(f.root, script, f.fingerprints());
+  p.add_stage({"s",
+               {{"busy", {"busy", "1"}, "busy", 1.0, {}, {"common"}, ""},
+                {"idle", {"idle", "1"}, "idle", 1.0, {}, {"common"}, ""}},
+               {}});
+  p.run(2);
+  const auto busy = nlohmann::json::parse(read_file(f.root / "busy" / ".job.json"));
+  const auto idle = nlohmann::json::parse(read_file(f.root / "idle" / ".job.json"));
+  EXPECT_GT(busy.at("cpu_seconds").get<double>(), 0.1);
+  EXPECT_LE(busy.at("cpu_seconds").get<double>(), busy.at("seconds").get<double>() + 0.05);
+  EXPECT_GE(idle.at("seconds").get<double>(), 0.6);
+  EXPECT_LT(idle.at("cpu_seconds").get<double>(), 0.1);
+  const auto st = p.status();
+  ASSERT_EQ(st.size(), 2u);
+  EXPECT_EQ(st[0].cpu_seconds, busy.at("cpu_seconds").get<double>());
+  EXPECT_EQ(st[1].cpu_seconds, idle.at("cpu_seconds").get<double>());
+}
+
 TEST(Pipeline, TheLongestJobsOfAStageStartFirst) {
   Fixture f;
   Pipeline p(f.root, f.exe, f.fingerprints());
