@@ -247,12 +247,12 @@ std::string Pipeline::stage_inputs_digest(const Stage& stage) const {
   return sha256_hex(all);
 }
 
-nlohmann::json Pipeline::key_parts(const Stage& stage, const Job& job) const {
+nlohmann::json Pipeline::key_parts(const Job& job, const std::string& inputs_digest) const {
   nlohmann::json j;
   j["code"] = code_digest(job, code_);
   j["args"] = job.args;
   j["out"] = job.out.string();
-  j["inputs"] = stage_inputs_digest(stage);
+  j["inputs"] = inputs_digest;
   for (const auto& f : job.input_files)
     j["files"].push_back({f.string(), fs::exists(f) ? sha256_file(f) : std::string("missing")});
   if (!job.config_digest.empty()) j["config"] = job.config_digest;
@@ -260,18 +260,22 @@ nlohmann::json Pipeline::key_parts(const Stage& stage, const Job& job) const {
 }
 
 std::string Pipeline::job_key(const Stage& stage, const Job& job) const {
-  return sha256_hex(key_parts(stage, job).dump());
+  return sha256_hex(key_parts(job, stage_inputs_digest(stage)).dump());
+}
+
+std::string Pipeline::recorded_key(const Job& job) const {
+  const fs::path record = root_ / job.out / kJobRecord;
+  if (!fs::exists(record)) return "";
+  try {
+    return nlohmann::json::parse(read_file(record)).value("key", "");
+  } catch (const std::exception&) {
+    return "";  // an unreadable record means: run again
+  }
 }
 
 bool Pipeline::is_up_to_date(const Stage& stage, const Job& job) const {
-  const fs::path record = root_ / job.out / kJobRecord;
-  if (!fs::exists(record)) return false;
-  try {
-    const auto j = nlohmann::json::parse(read_file(record));
-    return j.value("key", "") == job_key(stage, job);
-  } catch (const std::exception&) {
-    return false;  // an unreadable record means: run again
-  }
+  const std::string recorded = recorded_key(job);
+  return !recorded.empty() && recorded == job_key(stage, job);
 }
 
 namespace {
@@ -287,10 +291,6 @@ std::string changed_modules(const nlohmann::json& recorded, const nlohmann::json
     if (!now.contains(module)) out += (out.empty() ? "" : ", ") + module;
   return out;
 }
-
-}  // namespace
-
-namespace {
 
 // After a stop signal: SIGTERM to every running job, up to 10 s for them to end, SIGKILL to
 // the rest, then the process dies by `sig` (the lock goes with the last job).
@@ -336,6 +336,7 @@ std::vector<JobStatus> Pipeline::status() const {
       if (std::find(unsettled.begin(), unsettled.end(), dep) != unsettled.end())
         waits_for += (waits_for.empty() ? "stage '" : ", '") + dep + "'";
     bool settled = true;
+    const std::string inputs = waits_for.empty() ? stage_inputs_digest(stage) : std::string();
     for (const auto& job : stage.jobs) {
       JobStatus st;
       st.stage = stage.name;
@@ -363,7 +364,7 @@ std::vector<JobStatus> Pipeline::status() const {
         } catch (const std::exception&) {
           rec = nullptr;
         }
-        const nlohmann::json now = key_parts(stage, job);
+        const nlohmann::json now = key_parts(job, inputs);
         if (!rec.is_object()) {
           st.reason = "its record " + (job.out / kJobRecord).string() + " is unreadable";
         } else if (rec.value("key", "") == sha256_hex(now.dump())) {
@@ -372,16 +373,18 @@ std::vector<JobStatus> Pipeline::status() const {
           st.cpu_seconds = rec.value("cpu_seconds", -1.0);
           st.date = rec.value("date", "");
         } else {
-          // What changed, in the order a user would look for it. Records of older versions
-          // hold only the code and the command line.
+          // What changed, in the order a user would look for it. Records written before
+          // --status existed hold only the code and the command line of the key's parts.
+          const bool itemized = rec.contains("inputs");
+          auto part = [](const nlohmann::json& j, const char* name) { return j.value(name, nlohmann::json()); };
           const std::string modules = changed_modules(rec.value("code", nlohmann::json::object()), now["code"]);
           if (!modules.empty()) st.reason = "code changed: " + modules;
-          else if (rec.value("args", nlohmann::json()) != now["args"]) st.reason = "command line changed";
-          else if (rec.contains("config") && rec["config"] != now.value("config", nlohmann::json()))
+          else if (part(rec, "args") != now["args"]) st.reason = "command line changed";
+          else if (itemized && part(rec, "config") != part(now, "config"))
             st.reason = "what it reads of the configuration file changed";
-          else if (rec.contains("files") && rec["files"] != now.value("files", nlohmann::json()))
+          else if (itemized && part(rec, "files") != part(now, "files"))
             st.reason = "an input file changed";
-          else if (rec.contains("inputs") && rec["inputs"] != now["inputs"]) {
+          else if (itemized && rec["inputs"] != now["inputs"]) {
             std::string deps;
             for (const auto& d : stage.depends_on) deps += (deps.empty() ? "'" : ", '") + d + "'";
             st.reason = "the outputs of stage " + deps + " changed";
@@ -434,28 +437,36 @@ std::vector<StageReport> Pipeline::run(int workers) {
     StageReport rep;
     rep.name = stage.name;
     const auto stage_start = std::chrono::steady_clock::now();
-    std::vector<const Job*> todo;
+    // The key of every job, from the outputs of the earlier stages as they are now (digested
+    // once for the stage: they do not change while it runs).
+    struct Todo {
+      const Job* job;
+      nlohmann::json parts;  // what its key is the SHA-256 of
+      std::string key;
+    };
+    const std::string inputs = stage_inputs_digest(stage);
+    std::vector<Todo> todo;
     for (const auto& job : stage.jobs) {
-      if (is_up_to_date(stage, job)) {
+      nlohmann::json parts = key_parts(job, inputs);
+      std::string key = sha256_hex(parts.dump());
+      if (recorded_key(job) == key) {
         ++rep.jobs_skipped;
         done_cost += job.cost;
       } else {
-        todo.push_back(&job);
+        todo.push_back({&job, std::move(parts), std::move(key)});
       }
     }
     // Longest first (by the cost guesses; equal costs keep their order): with more jobs than
     // workers this is the classic LPT schedule, and a long job that started last would
     // otherwise run alone on one worker while the others idle.
     std::stable_sort(todo.begin(), todo.end(),
-                     [](const Job* a, const Job* b) { return a->cost > b->cost; });
+                     [](const Todo& a, const Todo& b) { return a.job->cost > b.job->cost; });
     spdlog::info("stage {}/{} '{}': {} job(s) to run, {} up to date", stage_no, stages_.size(),
                  stage.name, todo.size(), rep.jobs_skipped);
 
     struct Running {
+      const Todo* todo;
       const Job* job;
-      std::string key;
-      nlohmann::json code;
-      nlohmann::json parts;
       std::chrono::steady_clock::time_point start;
     };
     std::map<pid_t, Running> running;
@@ -468,14 +479,14 @@ std::vector<StageReport> Pipeline::run(int workers) {
     // stops after the stage.
     while ((next < todo.size() || !running.empty()) && !g_stop_signal) {
       while (next < todo.size() && static_cast<int>(running.size()) < workers && !g_stop_signal) {
-        const Job& job = *todo[next++];
+        const Todo& t = todo[next++];
+        const Job& job = *t.job;
         const fs::path out = root_ / job.out;
         fs::create_directories(out);
         std::error_code ec;
         fs::remove(out / kJobRecord, ec);
         const pid_t pid = spawn_job(held.path(), argv0, job.args, root_, job.out, fs::absolute(out / kJobLog));
-        running[pid] = {&job, job_key(stage, job), code_digest(job, code_), key_parts(stage, job),
-                        std::chrono::steady_clock::now()};
+        running[pid] = {&t, &job, std::chrono::steady_clock::now()};
         spdlog::info("  start  {}", job.label);
       }
       // Wait for a job to end, printing every heartbeat_s a progress line: the running jobs,
@@ -521,17 +532,16 @@ std::vector<StageReport> Pipeline::run(int workers) {
       const fs::path out = root_ / r.job->out;
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       if (code == 0) {
-        write_file_atomic(out / kJobRecord,
-                          nlohmann::json{{"key", r.key}, {"label", r.job->label},
-                                         {"args", r.job->args}, {"code", r.code},
-                                         {"inputs", r.parts.value("inputs", nlohmann::json())},
-                                         {"files", r.parts.value("files", nlohmann::json())},
-                                         {"config", r.parts.value("config", nlohmann::json())},
-                                         {"seconds", secs},
-                                         {"cpu_seconds", cpu_seconds(usage)},
-                                         {"date", utc_timestamp()}}
-                                  .dump(2) +
-                              "\n");
+        // The record: the key, the parts it is made of (so that status() can say which
+        // changed; "out" is the folder itself), and what the run cost.
+        nlohmann::json record = r.todo->parts;
+        record.erase("out");
+        record["key"] = r.todo->key;
+        record["label"] = r.job->label;
+        record["seconds"] = secs;
+        record["cpu_seconds"] = cpu_seconds(usage);
+        record["date"] = utc_timestamp();
+        write_file_atomic(out / kJobRecord, record.dump(2) + "\n");
         ++rep.jobs_run;
         done_cost += r.job->cost;
         ran_cost += r.job->cost;

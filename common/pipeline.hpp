@@ -125,9 +125,12 @@ class Pipeline {
 
  private:
   std::string stage_inputs_digest(const Stage& stage) const;
-  /// What the key of a job is the SHA-256 of (its JSON dump); recorded in .job.json, so that
-  /// status() can say which part changed.
-  nlohmann::json key_parts(const Stage& stage, const Job& job) const;
+  /// What the key of a job is the SHA-256 of (its JSON dump), given the digest of the
+  /// outputs of its stage's dependencies (stage_inputs_digest); recorded in .job.json, so
+  /// that status() can say which part changed.
+  nlohmann::json key_parts(const Job& job, const std::string& inputs_digest) const;
+  /// The key in a job's record; "" when there is none or it is unreadable.
+  std::string recorded_key(const Job& job) const;
   std::filesystem::path root_;
   std::filesystem::path executable_;
   CodeFingerprint code_;
