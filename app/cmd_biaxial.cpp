@@ -6,6 +6,8 @@
 //          (friction_angle_deg, dilatancy_angle_deg, poisson_initial, peak_q_over_p, ...)
 //   ... --quasi-static-check   -> the test again at twice the strain rate (t0/2), and
 //                                 quasi_static_check.json comparing the q/p and e curves
+// A killed test resumes from its checkpoint (biaxial.partial.*) when run again with the
+// same arguments (dem/run_checkpoint.hpp).
 #include <algorithm>
 #include <cmath>
 
@@ -13,11 +15,14 @@
 #include "common/biaxial_summary.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "common/provenance.hpp"
 #include "common/progress.hpp"
 #include "common/response_schema.hpp"
 #include "common/result_files.hpp"
 #include "dem/biaxial_test.hpp"
 #include "dem/quasi_static_check.hpp"
+#include "dem/run_checkpoint.hpp"
+#include "dem/state_file.hpp"
 
 namespace {
 
@@ -68,20 +73,40 @@ class BiaxialCommand final : public cli::Command {
     settings.strain_rate_per_ts = strain_rate_;
 
     nlohmann::json dem_parameters;
-    auto run_once = [&](double rate_factor, const std::string& label) {
+    // Each test keeps a checkpoint in the output folder (<stem>.partial.state/.json, saved
+    // every 30 s of the axial loading): a killed job resumes its test where it was saved.
+    // Its fingerprint is that of everything the table depends on: the start state as loaded
+    // (with any parameter overrides) and the test's settings.
+    auto checkpoint_for = [&](const dem::Simulation& start, const dem::BiaxialSettings& s,
+                              const std::string& stem) {
+      const nlohmann::json inputs = {
+          {"start_state_sha256", sha256_hex(dem::serialize_state(start.state()))},
+          {"lateral_Pa", prog.lateral_Pa},
+          {"axial_strain", prog.axial_strain},
+          {"increments", prog.increments},
+          {"strain_rate_per_ts", s.strain_rate_per_ts},
+          {"approach",
+           {{"alpha4", s.approach.alpha4},
+            {"relaxation", s.approach.relaxation.to_json()},
+            {"require_equilibrium", s.approach.require_equilibrium}}}};
+      return dem::RunCheckpoint(ctx.out / stem, sha256_hex(inputs.dump()));
+    };
+    auto run_once = [&](double rate_factor, const std::string& label, const std::string& stem) {
       dem::Simulation sim = dem_.load_start(state_file);
       dem_parameters = sim.parameters().to_json();
       spdlog::info("biaxial: {}", sim.parameters().dimensionless_summary(lateral_));
       sim.set_threads(threads_ > 0 ? threads_ : dem_.worker_count());
       dem::BiaxialSettings s = settings;
       s.strain_rate_per_ts *= rate_factor;
+      dem::RunCheckpoint checkpoint = checkpoint_for(sim, s, stem);
       Progress progress(label, 1.0);
-      CsvTable t = dem::run_biaxial(sim, prog, s, [&](double f) { progress.update(f); });
+      CsvTable t = dem::run_biaxial(sim, prog, s, [&](double f) { progress.update(f); }, &checkpoint);
       progress.finish();
-      return t;
+      return std::pair{t, checkpoint};
     };
-    const CsvTable table = run_once(1.0, "biaxial");
+    const auto [table, checkpoint] = run_once(1.0, "biaxial", "biaxial");
     table.write(ctx.out / schema::kBiaxialCsv, prov);
+    checkpoint.remove();
     const BiaxialSummary s = summarize_biaxial(table, "biaxial");
     nlohmann::json summary = s.to_json();
     summary[schema::key::program] = "biaxial";
@@ -94,8 +119,9 @@ class BiaxialCommand final : public cli::Command {
                  "ratio {:.3f}, peak q/p {:.3f}",
                  s.friction_angle_deg, s.dilatancy_angle_deg, s.poisson_initial, s.peak_q_over_p);
     if (quasi_static_check_) {
-      const CsvTable fast = run_once(2.0, "biaxial (t0/2)");
+      const auto [fast, fast_checkpoint] = run_once(2.0, "biaxial (t0/2)", "biaxial_half_t0");
       fast.write(ctx.out / "biaxial_half_t0.csv", prov);
+      fast_checkpoint.remove();
       // Response per row: (e, q/p) at the same axial strain (same row index).
       auto pairs = [](const CsvTable& t) {
         std::vector<std::pair<double, double>> v;

@@ -8,7 +8,9 @@
 # a source tarball has the same fingerprints as the checkout it was made from. Files and
 # folders whose name starts with '.', __pycache__/, *.pyc and editor backups (*~) are not
 # sources. The modules (docs/pipeline.md, "Resuming and skipping"):
-#   common, dem, constitutive, calibration, fem_demo   the library folders
+#   common, dem, constitutive, calibration, fem_demo   the library folders (common without
+#                  common/pipeline.*)
+#   pipeline       common/pipeline.* (the orchestrator of `soilprobe run`, which no job runs)
 #   app            app/ without its subcommands and app/report/ (main.cpp, shared headers)
 #   app/cmd_<name> one subcommand, app/cmd_<name>.cpp
 #   report         app/report/ (make_report.py, which `soilprobe report` runs)
@@ -49,6 +51,18 @@ endfunction()
 
 foreach(lib common dem constitutive calibration fem_demo)
   soilprobe_source_files(files ${lib})
+  if(lib STREQUAL "common")
+    # The orchestrator of `soilprobe run` (common/pipeline.*) is its own module: no job runs
+    # it, so a change to it must not rerun the jobs of an existing study.
+    set(orchestrator "")
+    foreach(f IN LISTS files)
+      if(f MATCHES "^common/pipeline\\.")
+        list(APPEND orchestrator "${f}")
+      endif()
+    endforeach()
+    list(REMOVE_ITEM files ${orchestrator})
+    soilprobe_fingerprint(pipeline "${orchestrator}")
+  endif()
   soilprobe_fingerprint(${lib} "${files}")
 endforeach()
 

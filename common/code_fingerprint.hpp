@@ -3,7 +3,9 @@
 // docs/pipeline.md). A module's fingerprint is the SHA-256 of the paths and contents of its
 // source files, computed at build time by cmake/CodeFingerprint.cmake (which defines the
 // modules: common, dem, constitutive, calibration, fem_demo, app, app/cmd_<name> for each
-// subcommand, report); docs, tests, benchmarks and configurations are in no module. No git
+// subcommand, report, and pipeline: common/pipeline.*, the orchestrator, which no job runs
+// and which is therefore not part of "common"); docs, tests, benchmarks and configurations
+// are in no module. No git
 // is involved: a source tarball has the same fingerprints as its checkout.
 #pragma once
 

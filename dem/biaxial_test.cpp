@@ -1,8 +1,10 @@
 #include "dem/biaxial_test.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "common/error.hpp"
+#include "common/log.hpp"
 #include "common/response_schema.hpp"
 
 namespace soilprobe::dem {
@@ -15,16 +17,42 @@ void BiaxialSettings::validate(const std::string& where) const {
 }
 
 CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program,
-                     const BiaxialSettings& settings, const std::function<void(double)>& progress) {
+                     const BiaxialSettings& settings, const std::function<void(double)>& progress,
+                     RunCheckpoint* checkpoint) {
   program.validate("biaxial");
   settings.validate("biaxial");
-  bring_to_stress(sim, {program.lateral_Pa, 0.0}, settings.approach);
-
   std::vector<std::string> cols = schema::biaxial_columns();
   cols.push_back("kinetic_ratio");
   cols.push_back("contacts");
   CsvTable table(cols);
-  const double W0 = sim.width(), H0 = sim.height();
+  const int rows = std::max(4, program.increments);
+
+  // A checkpoint of this test (saved now and then during the axial loading): continue from
+  // its state with its rows and frame, bit for bit as if never stopped.
+  std::optional<RunCheckpoint::Resumed> saved;
+  if (checkpoint) saved = checkpoint->load();
+  double W0 = 0.0, H0 = 0.0;
+  int first_row = 1;
+  if (saved) {
+    const nlohmann::json& j = saved->progress;
+    const auto& saved_rows = j.at("rows");
+    first_row = j.at("next_row");
+    if (j.at("columns") != nlohmann::json(cols) || first_row < 1 || first_row > rows ||
+        saved_rows.size() != static_cast<std::size_t>(first_row))
+      throw ComputationError(checkpoint->progress_file().string() +
+                             ": a checkpoint of another biaxial test; delete it");
+    for (const auto& r : saved_rows) table.add_row(r.get<std::vector<double>>());
+    W0 = j.at("W0");
+    H0 = j.at("H0");
+    const int threads = sim.threads();
+    sim = Simulation(std::move(saved->state));
+    sim.set_threads(threads);
+    spdlog::info("biaxial: resuming at row {} of {} (checkpoint {})", first_row, rows,
+                 checkpoint->progress_file().filename().string());
+  } else {
+    bring_to_stress(sim, {program.lateral_Pa, 0.0}, settings.approach);
+    W0 = sim.width(), H0 = sim.height();
+  }
   auto add_row = [&] {
     schema::BiaxialRow row;
     row.axial_strain = (H0 - sim.height()) / H0;
@@ -41,18 +69,30 @@ CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program
                                " of row " + std::to_string(table.rows()));
     table.add_row(v);
   };
-  add_row();
-
   const double ts = sim.parameters().t_s();
-  // Displacement control: dH/dt = -closing_speed, with the rate relative to the initial H.
-  sim.set_axis_control(Axis::X, AxisControl::constant_stress(program.lateral_Pa));
-  sim.set_axis_control(Axis::Y, AxisControl::displacement(settings.strain_rate_per_ts * H0 / ts));
-  const int rows = std::max(4, program.increments);
+  if (!saved) {
+    add_row();
+    // Displacement control: dH/dt = -closing_speed, with the rate relative to the initial H.
+    // (Stored in the state's axis programs, so a resumed test keeps it.)
+    sim.set_axis_control(Axis::X, AxisControl::constant_stress(program.lateral_Pa));
+    sim.set_axis_control(Axis::Y, AxisControl::displacement(settings.strain_rate_per_ts * H0 / ts));
+  }
   const double row_time = program.axial_strain / settings.strain_rate_per_ts * ts / rows;
-  for (int r = 1; r <= rows; ++r) {
+  for (int r = first_row; r <= rows; ++r) {
     sim.advance_to(sim.time() + row_time);
     add_row();
     if (progress) progress(static_cast<double>(r) / rows);
+    if (checkpoint && r < rows)
+      checkpoint->maybe_save(sim, [&] {
+        nlohmann::json rs = nlohmann::json::array();
+        for (std::size_t i = 0; i < table.rows(); ++i) {
+          std::vector<double> v(cols.size());
+          for (std::size_t c = 0; c < cols.size(); ++c) v[c] = table.at(i, c);
+          rs.push_back(v);
+        }
+        return nlohmann::json{{"columns", cols}, {"next_row", r + 1}, {"W0", W0}, {"H0", H0},
+                              {"rows", rs}};
+      });
   }
   return table;
 }

@@ -14,6 +14,7 @@
 
 #include "common/loading_program.hpp"
 #include "common/result_files.hpp"
+#include "dem/run_checkpoint.hpp"
 #include "dem/stress_path_loading.hpp"
 
 namespace soilprobe::dem {
@@ -27,8 +28,15 @@ struct BiaxialSettings {
 /// Runs the test on `sim` (modified: it ends at the final axial strain). The table has the
 /// schema's biaxial columns plus kinetic_ratio and contacts; its first row is the isotropic
 /// start. `progress(fraction)` is called now and then.
+///
+/// With a checkpoint (dem/run_checkpoint.hpp; its fingerprint must name `sim`'s start state
+/// and these settings) the test saves its state, frame and rows now and then during the
+/// axial loading, and a test that finds a checkpoint of its inputs continues from it
+/// instead of from `sim`: the table is bit-identical to an uninterrupted test's. The
+/// caller removes the checkpoint when the result is written.
 CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program,
                      const BiaxialSettings& settings,
-                     const std::function<void(double)>& progress = {});
+                     const std::function<void(double)>& progress = {},
+                     RunCheckpoint* checkpoint = nullptr);
 
 }  // namespace soilprobe::dem

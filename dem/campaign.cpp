@@ -42,6 +42,12 @@ void Campaign::store(const std::string& key, const nlohmann::json& result) const
   if (!valid_key(key)) throw InputError("campaign: run key '" + key + "' must match [A-Za-z0-9_.-]+");
   const nlohmann::json stored = {{"fingerprint", fingerprint_}, {"key", key}, {"result", result}};
   write_file_atomic(file(key), stored.dump(1));
+  checkpoint(key).remove();
+}
+
+RunCheckpoint Campaign::checkpoint(const std::string& key, double interval_seconds) const {
+  if (!valid_key(key)) throw InputError("campaign: run key '" + key + "' must match [A-Za-z0-9_.-]+");
+  return RunCheckpoint(dir_ / key, fingerprint_, interval_seconds);
 }
 
 std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<CampaignRun>& runs,

@@ -7,8 +7,10 @@
 // effective settings). A finished run is written atomically to <dir>/<key>.json as
 // {"fingerprint": ..., "result": ...}. When the campaign is run again, a run whose file
 // exists with the same fingerprint is not recomputed: its stored result is used. A run
-// that was interrupted left no file (atomic write), so it is computed again; a changed
-// configuration changes the fingerprint, so nothing stale is reused.
+// that was interrupted left no file (atomic write), so it is computed again: from its last
+// checkpoint if it keeps one (a long run saves its state now and then through
+// checkpoint(key), dem/run_checkpoint.hpp), else from its start. A changed configuration
+// changes the fingerprint, so nothing stale is reused or resumed.
 //
 // Parallelism. `workers` threads take runs from a shared counter; each run is a function
 // that must not touch shared mutable state (each DEM run works on its own Simulation copy
@@ -32,6 +34,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "dem/run_checkpoint.hpp"
 
 namespace soilprobe::dem {
 
@@ -90,8 +94,12 @@ class Campaign {
 
   /// The stored result of a run, if it is finished with this campaign's fingerprint.
   std::optional<nlohmann::json> finished(const std::string& key) const;
-  /// Stores a finished run's result (atomically), as run() does after computing it.
+  /// Stores a finished run's result (atomically), as run() does after computing it, and
+  /// removes the run's checkpoint.
   void store(const std::string& key, const nlohmann::json& result) const;
+  /// The checkpoint of a long run (dem/run_checkpoint.hpp): `<dir>/<key>.partial.*` with
+  /// this campaign's fingerprint, so a killed campaign resumes the run where it was saved.
+  RunCheckpoint checkpoint(const std::string& key, double interval_seconds = 30.0) const;
 
   const std::filesystem::path& dir() const { return dir_; }
   const std::string& fingerprint() const { return fingerprint_; }

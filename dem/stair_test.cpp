@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "common/error.hpp"
+#include "common/log.hpp"
 #include "dem/stress_probe.hpp"
 
 namespace soilprobe::dem {
@@ -52,34 +54,63 @@ StairPathResult StairPathResult::from_json(const nlohmann::json& j) {
 namespace {
 
 // Walks a clone of `start` through `targets` (each reached by one ramp + relaxation) and
-// records the equilibrium state after each.
+// records the equilibrium state after each. With a checkpoint, the walk saves its state and
+// rows after each point (at most every interval of the checkpoint) and a walk that finds a
+// checkpoint of its inputs continues from it: the rows are the same bits as those of an
+// uninterrupted walk (the state file restores every derivative and spring).
 StairPathResult walk(const Simulation& start, const std::vector<loading::StressPoint>& targets,
                      double step_Pa, int stairs, const StairSettings& settings,
-                     const std::string& what) {
+                     const std::string& what, RunCheckpoint* checkpoint) {
   const auto clock0 = std::chrono::steady_clock::now();
   StairPathResult res;
   res.step_Pa = step_Pa;
   res.stairs = stairs;
-  Simulation sim = start;
+  std::optional<Simulation> resumed;
+  double seconds_before = 0.0;
+  if (checkpoint) {
+    if (auto saved = checkpoint->load()) {
+      res = StairPathResult::from_json(saved->progress);
+      if (res.rows.empty() || res.rows.size() > targets.size() + 1 || res.step_Pa != step_Pa)
+        throw ComputationError(checkpoint->progress_file().string() +
+                               ": a checkpoint of another path (" + std::to_string(res.rows.size()) +
+                               " rows); delete it");
+      seconds_before = res.seconds;
+      resumed.emplace(std::move(saved->state));
+      spdlog::info("{}: resuming after point {} of {} (checkpoint {})", what, res.rows.size() - 1,
+                   targets.size(), checkpoint->progress_file().filename().string());
+    }
+  }
+  Simulation sim = resumed ? std::move(*resumed) : start;
   sim.set_threads(1);  // one core per run: the campaign runs the paths in parallel
-  const loading::StressPoint s0 = demanded_stress_point(sim);
-  res.rows.push_back({step_Pa, s0.p_Pa, s0.q_Pa, 0.0, 0.0});
-  for (std::size_t k = 0; k < targets.size(); ++k) {
+  if (res.rows.empty()) {
+    const loading::StressPoint s0 = demanded_stress_point(sim);
+    res.rows.push_back({step_Pa, s0.p_Pa, s0.q_Pa, 0.0, 0.0});
+  }
+  auto elapsed = [&] {
+    return seconds_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  };
+  for (std::size_t k = res.rows.size() - 1; k < targets.size(); ++k) {
     char w[160];
     std::snprintf(w, sizeof w, "%s, point %zu of %zu (p, q) = (%.6g, %.6g) Pa", what.c_str(), k + 1,
                   targets.size(), targets[k].p_Pa, targets[k].q_Pa);
     res.cost.add(ramp_and_relax(sim, targets[k], settings.loading, w));
     const auto [e, g] = frame_strain(start, sim);
     res.rows.push_back({step_Pa, targets[k].p_Pa, targets[k].q_Pa, e, g});
+    if (checkpoint && k + 1 < targets.size())
+      checkpoint->maybe_save(sim, [&] {
+        res.seconds = elapsed();
+        return res.to_json();
+      });
   }
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  res.seconds = elapsed();
   return res;
 }
 
 }  // namespace
 
 StairPathResult run_reference_path(const Simulation& start, const loading::StairPath& prog,
-                                   const StairSettings& settings) {
+                                   const StairSettings& settings, RunCheckpoint* checkpoint) {
   prog.validate("stairs");
   settings.validate("stairs");
   const loading::StressPoint b = demanded_stress_point(start);
@@ -89,11 +120,12 @@ StairPathResult run_reference_path(const Simulation& start, const loading::Stair
     const double t = prog.extent_Pa * k / n;
     targets.push_back({b.p_Pa + t, b.q_Pa + t});
   }
-  return walk(start, targets, 0.0, 0, settings, "stairs: proportional reference");
+  return walk(start, targets, 0.0, 0, settings, "stairs: proportional reference", checkpoint);
 }
 
 StairPathResult run_stair_path(const Simulation& start, const loading::StairPath& prog,
-                               double step_Pa, const StairSettings& settings) {
+                               double step_Pa, const StairSettings& settings,
+                               RunCheckpoint* checkpoint) {
   prog.validate("stairs");
   settings.validate("stairs");
   const int stairs = prog.stairs(step_Pa);
@@ -108,7 +140,7 @@ StairPathResult run_stair_path(const Simulation& start, const loading::StairPath
   }
   char what[96];
   std::snprintf(what, sizeof what, "stairs: step %.6g Pa", ds);
-  return walk(start, targets, ds, stairs, settings, what);
+  return walk(start, targets, ds, stairs, settings, what, checkpoint);
 }
 
 std::vector<StairPathResult> run_stairs(const Simulation& start, const loading::StairPath& prog,
@@ -117,7 +149,12 @@ std::vector<StairPathResult> run_stairs(const Simulation& start, const loading::
   prog.validate("stairs");
   settings.validate("stairs");
   std::vector<CampaignRun> runs;
-  runs.push_back({"reference", [&] { return run_reference_path(start, prog, settings).to_json(); }});
+  // Every path keeps a checkpoint in the campaign's folder (the 0.01 p0 path of the paper's
+  // series walks 80 relaxed points), removed when its result is stored.
+  runs.push_back({"reference", [&] {
+                    RunCheckpoint cp = campaign.checkpoint("reference");
+                    return run_reference_path(start, prog, settings, &cp).to_json();
+                  }});
   // A stair path is named by its number of stairs (the step it walks is extent / stairs), not
   // by its place in the list: a campaign extended by smaller steps reuses the paths it has.
   std::vector<int> named;
@@ -128,9 +165,10 @@ std::vector<StairPathResult> run_stairs(const Simulation& start, const loading::
                        " stairs over the extent " + std::to_string(prog.extent_Pa) +
                        " Pa; give distinct steps");
     named.push_back(stairs);
-    runs.push_back({Campaign::numbered_key("stairs_", static_cast<std::size_t>(stairs), 4),
-                    [&start, &prog, &settings, step] {
-                      return run_stair_path(start, prog, step, settings).to_json();
+    const std::string key = Campaign::numbered_key("stairs_", static_cast<std::size_t>(stairs), 4);
+    runs.push_back({key, [&start, &prog, &settings, &campaign, step, key] {
+                      RunCheckpoint cp = campaign.checkpoint(key);
+                      return run_stair_path(start, prog, step, settings, &cp).to_json();
                     }});
   }
   return campaign.run_decoded<StairPathResult>(runs, options, report);

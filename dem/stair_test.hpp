@@ -53,17 +53,23 @@ struct StairPathResult {
   static StairPathResult from_json(const nlohmann::json& j);
 };
 
-/// The proportional reference path from a copy of `start` (not modified).
+/// The proportional reference path from a copy of `start` (not modified). With a
+/// checkpoint (dem/run_checkpoint.hpp) the path saves itself after its points and continues
+/// from a checkpoint of the same inputs: the rows are bit-identical to an uninterrupted
+/// path's (the caller removes the checkpoint when it has stored the result).
 StairPathResult run_reference_path(const Simulation& start, const loading::StairPath& program,
-                                   const StairSettings& settings);
+                                   const StairSettings& settings,
+                                   RunCheckpoint* checkpoint = nullptr);
 
 /// The stair path of the requested step `step_Pa` (rounded so that extent/step is whole,
-/// loading::StairPath::stairs()) from a copy of `start`.
+/// loading::StairPath::stairs()) from a copy of `start`; the checkpoint as above.
 StairPathResult run_stair_path(const Simulation& start, const loading::StairPath& program,
-                               double step_Pa, const StairSettings& settings);
+                               double step_Pa, const StairSettings& settings,
+                               RunCheckpoint* checkpoint = nullptr);
 
 /// The reference and every step size of `program` as one campaign (keys "reference",
-/// "stairs_00", ...). Element 0 of the result is the reference, then the step sizes in
+/// "stairs_0001", ..., named by the number of stairs), each path with a checkpoint in the
+/// campaign's folder. Element 0 of the result is the reference, then the step sizes in
 /// program order; pending runs (another rank's, --max-runs) are absent, so a complete
 /// result has 1 + steps_Pa.size() elements.
 std::vector<StairPathResult> run_stairs(const Simulation& start, const loading::StairPath& program,

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "common/conventions.hpp"
 #include "common/error.hpp"
@@ -53,19 +54,40 @@ ReloadResult ReloadResult::from_json(const nlohmann::json& j) {
 }
 
 ReloadResult run_reload(const Simulation& unloaded, const loading::YieldProbing& prog,
-                        double theta_rad, const YieldSettings& settings) {
+                        double theta_rad, const YieldSettings& settings, RunCheckpoint* checkpoint) {
   const auto clock0 = std::chrono::steady_clock::now();
   prog.validate("yield");
   settings.validate("yield");
   ReloadResult res;
   res.theta_deg = rad_to_deg(theta_rad);
-  Simulation sim = unloaded;
+  // A checkpoint of this reload (saved after its points): continue from it, bit for bit.
+  std::optional<Simulation> resumed;
+  double seconds_before = 0.0;
+  if (checkpoint) {
+    if (auto saved = checkpoint->load()) {
+      res = ReloadResult::from_json(saved->progress);
+      if (res.rows.empty() || res.rows.size() > static_cast<std::size_t>(settings.increments) + 1 ||
+          res.theta_deg != rad_to_deg(theta_rad))
+        throw ComputationError(checkpoint->progress_file().string() +
+                               ": a checkpoint of another reload; delete it");
+      seconds_before = res.seconds;
+      resumed.emplace(std::move(saved->state));
+      spdlog::info("yield: reload theta = {:.1f} deg resumes after point {} of {}", res.theta_deg,
+                   res.rows.size() - 1, settings.increments);
+    }
+  }
+  Simulation sim = resumed ? std::move(*resumed) : unloaded;
   sim.set_threads(1);  // one core per run: the campaign runs the directions in parallel
-  const loading::StressPoint b = demanded_stress_point(sim);
-  res.rows.push_back({res.theta_deg, 0.0, b.p_Pa, b.q_Pa, 0.0, 0.0});
+  // The reload starts from the demanded stress of the unloaded state (not of a resumed one).
+  const loading::StressPoint b = demanded_stress_point(unloaded);
+  if (res.rows.empty()) res.rows.push_back({res.theta_deg, 0.0, b.p_Pa, b.q_Pa, 0.0, 0.0});
+  auto elapsed = [&] {
+    return seconds_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  };
   LoadingSettings ls = settings.loading;
   ls.require_equilibrium = true;  // a non-converged relaxation ends the curve (below)
-  for (int k = 1; k <= settings.increments; ++k) {
+  for (int k = static_cast<int>(res.rows.size()); k <= settings.increments; ++k) {
     const double s = prog.reload_length_Pa * k / settings.increments;
     const loading::StressPoint target{b.p_Pa + s * std::cos(theta_rad),
                                       b.q_Pa + s * std::sin(theta_rad)};
@@ -90,8 +112,13 @@ ReloadResult run_reload(const Simulation& unloaded, const loading::YieldProbing&
     }
     const auto [de, dg] = frame_strain(unloaded, sim);
     res.rows.push_back({res.theta_deg, s, target.p_Pa, target.q_Pa, de, dg});
+    if (checkpoint && k < settings.increments)
+      checkpoint->maybe_save(sim, [&] {
+        res.seconds = elapsed();
+        return res.to_json();
+      });
   }
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  res.seconds = elapsed();
   return res;
 }
 
@@ -105,8 +132,10 @@ std::vector<ReloadResult> run_yield_probing(const Simulation& unloaded,
   std::vector<CampaignRun> runs;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     const double th = dirs[k];
-    runs.push_back({Campaign::numbered_key("reload_", k), [&unloaded, &prog, &settings, th] {
-                      return run_reload(unloaded, prog, th, settings).to_json();
+    const std::string key = Campaign::numbered_key("reload_", k);
+    runs.push_back({key, [&unloaded, &prog, &settings, &campaign, th, key] {
+                      RunCheckpoint cp = campaign.checkpoint(key);
+                      return run_reload(unloaded, prog, th, settings, &cp).to_json();
                     }});
   }
   return campaign.run_decoded<ReloadResult>(runs, options, report);

@@ -58,12 +58,15 @@ struct ReloadResult {
 };
 
 /// The reload in direction theta [rad] from a copy of `unloaded` (the relaxed state after
-/// the unloading; not modified).
+/// the unloading; not modified). With a checkpoint (dem/run_checkpoint.hpp) the reload
+/// saves itself after its points and continues, bit for bit, from a checkpoint of the same
+/// inputs.
 ReloadResult run_reload(const Simulation& unloaded, const loading::YieldProbing& program,
-                        double theta_rad, const YieldSettings& settings);
+                        double theta_rad, const YieldSettings& settings,
+                        RunCheckpoint* checkpoint = nullptr);
 
-/// Every direction of program.directions() as one campaign (keys "reload_NNN"); pending runs
-/// are absent from the result.
+/// Every direction of program.directions() as one campaign (keys "reload_NNN", each with a
+/// checkpoint in the campaign's folder); pending runs are absent from the result.
 std::vector<ReloadResult> run_yield_probing(const Simulation& unloaded,
                                             const loading::YieldProbing& program,
                                             const YieldSettings& settings, const Campaign& campaign,

@@ -509,10 +509,15 @@ TEST(Pipeline, CodeFingerprintsOfThisBuild) {
     EXPECT_EQ(code_fingerprint(m.name), m.fingerprint);
     names.insert(m.name);
   }
-  for (const char* m : {"common", "dem", "constitutive", "calibration", "fem_demo", "app", "report",
-                        "app/cmd_sample", "app/cmd_run"})
+  for (const char* m : {"common", "pipeline", "dem", "constitutive", "calibration", "fem_demo",
+                        "app", "report", "app/cmd_sample", "app/cmd_run"})
     EXPECT_EQ(names.count(m), 1u) << m;
   EXPECT_NE(code_fingerprint("dem"), code_fingerprint("common"));
+  EXPECT_NE(code_fingerprint("pipeline"), code_fingerprint("common"));
+  // The orchestrator's two files are the pipeline module, and only it.
+  const auto pipeline = std::find_if(code_modules().begin(), code_modules().end(),
+                                     [](const CodeModule& m) { return m.name == std::string("pipeline"); });
+  EXPECT_EQ(pipeline->files, 2);
   EXPECT_THROW(code_fingerprint("docs"), std::invalid_argument);
   EXPECT_THROW(code_fingerprint("tests"), std::invalid_argument);
 }
@@ -535,7 +540,8 @@ TEST(Pipeline, SubcommandCodeCoversItsIncludes) {
       while (std::getline(in, line)) {
         if (!std::regex_search(line, m, include_line)) continue;
         const std::string header = m[1].str() + "/" + m[2].str();
-        modules.insert(m[1].str());
+        // common/pipeline.* is a module of its own (cmake/CodeFingerprint.cmake).
+        modules.insert(header.rfind("common/pipeline.", 0) == 0 ? "pipeline" : m[1].str());
         std::vector<std::string> next{header};
         const fs::path impl = fs::path(header).replace_extension(".cpp");
         if (impl != fs::path(header)) next.push_back(impl.string());
@@ -555,6 +561,8 @@ TEST(Pipeline, SubcommandCodeCoversItsIncludes) {
     };
     EXPECT_TRUE(listed("common") && listed("app") && listed("app/cmd_" + std::string(cmd))) << cmd;
     for (const auto& m : reached_modules(file)) EXPECT_TRUE(listed(m)) << cmd << " reaches " << m;
+    // No job runs the orchestrator: editing it must not rerun the jobs of a study.
+    EXPECT_FALSE(listed("pipeline")) << cmd;
     for (const auto& m : code) EXPECT_NO_THROW(code_fingerprint(m)) << cmd << ": " << m;
   }
   EXPECT_EQ(subcommand_code("report").back(), "report");  // make_report.py

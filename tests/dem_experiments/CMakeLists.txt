@@ -1,5 +1,5 @@
-# DEM experiment tests (label dem): RVE homogenization, campaigns, yield probing, MPI
-# campaigns. The dynamic tests share a cached 8 x 8 isotropic packing
+# DEM experiment tests (label dem): RVE homogenization, campaigns, checkpoints of long runs,
+# yield probing, MPI campaigns. The dynamic tests share a cached 8 x 8 isotropic packing
 # (packing_fixture.hpp) and relaxation criteria looser than the experiments' default.
 # The cached packings (packing_fixture.hpp) are built by one test of their own,
 # CachedPackings.Build, which ctest runs before every other test of the binary
@@ -9,6 +9,7 @@
 # The limit stays at 30 min: 900 s timed out when the machine was shared.
 soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 1800 FIXTURES_REQUIRED dem_cached_packings
   SOURCES test_packing_fixture.cpp test_rve.cpp test_campaign.cpp test_yield.cpp test_held_probe.cpp
+          test_run_checkpoint.cpp
   LIBS soilprobe_dem)
 add_test(NAME CachedPackings.Build
          COMMAND test_dem_experiments --gtest_filter=CachedPackings.StandAtTheirStresses)

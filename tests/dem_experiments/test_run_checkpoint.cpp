@@ -1,0 +1,202 @@
+// Checkpoints of long DEM runs (dem/run_checkpoint.hpp): a stair path, a yield reload and a
+// biaxial test killed after their n-th checkpoint (a test throws from the checkpoint's
+// after_save hook: the files on disk are those a SIGKILL after that save would leave) and
+// run again give the bits of the uninterrupted run; a checkpoint of other inputs, or one
+// whose state does not match it, is not resumed; a stored result removes its checkpoint.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "common/atomic_file.hpp"
+#include "common/conventions.hpp"
+#include "dem/biaxial_test.hpp"
+#include "dem/campaign.hpp"
+#include "dem/run_checkpoint.hpp"
+#include "dem/stair_test.hpp"
+#include "dem/yield_probe.hpp"
+#include "packing_fixture.hpp"
+
+using namespace soilprobe::dem;
+namespace fs = std::filesystem;
+namespace loading = soilprobe::loading;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("soilprobe_test_checkpoint_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Quick ramps and a loose criterion: these tests compare bits of two runs of the same
+// program, not the physics of its points.
+LoadingSettings quick_loading() {
+  LoadingSettings s;
+  s.alpha4 = 50;
+  s.relaxation.kinetic_ratio = 1e-3;
+  s.relaxation.unbalanced_ratio = 5e-2;
+  s.relaxation.wall_stress_tolerance = 1e-2;
+  s.relaxation.max_time_ratio = 500;
+  s.require_equilibrium = false;
+  return s;
+}
+
+struct Killed : std::runtime_error {
+  Killed() : std::runtime_error("killed after a checkpoint") {}
+};
+
+// A checkpoint that "dies" right after its `n`-th save (every point is saved).
+RunCheckpoint dying_checkpoint(const fs::path& stem, int n) {
+  RunCheckpoint cp(stem, "inputs-1", 0.0);
+  cp.after_save = [n](int saves) {
+    if (saves == n) throw Killed();
+  };
+  return cp;
+}
+
+void expect_same_stair_rows(const StairPathResult& a, const StairPathResult& b) {
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t k = 0; k < a.rows.size(); ++k) {
+    EXPECT_EQ(a.rows[k].p_Pa, b.rows[k].p_Pa) << k;
+    EXPECT_EQ(a.rows[k].q_Pa, b.rows[k].q_Pa) << k;
+    EXPECT_EQ(a.rows[k].e, b.rows[k].e) << k;          // the same bits, not "close"
+    EXPECT_EQ(a.rows[k].gamma, b.rows[k].gamma) << k;
+  }
+  EXPECT_EQ(a.cost.ramp_steps, b.cost.ramp_steps);
+  EXPECT_EQ(a.cost.relax_steps, b.cost.relax_steps);
+}
+
+}  // namespace
+
+TEST(RunCheckpoint, AKilledStairPathResumesToTheBitsOfAnUninterruptedOne) {
+  const Simulation& start = test::small_isotropic_packing();
+  loading::StairPath prog;
+  prog.from = demanded_stress_point(start);
+  prog.extent_Pa = 0.04 * prog.from.p_Pa;
+  prog.steps_Pa = {0.02 * prog.from.p_Pa};
+  StairSettings settings;
+  settings.loading = quick_loading();
+  const double step = prog.steps_Pa[0];
+
+  const StairPathResult whole = run_stair_path(start, prog, step, settings);
+  ASSERT_EQ(whole.rows.size(), 5u);  // start + 2 stairs of 2 half steps
+
+  const fs::path dir = fresh_dir("stairs");
+  RunCheckpoint dying = dying_checkpoint(dir / "stairs_0002", 2);
+  EXPECT_THROW(run_stair_path(start, prog, step, settings, &dying), Killed);
+  ASSERT_TRUE(fs::exists(dying.state_file()));
+  ASSERT_TRUE(fs::exists(dying.progress_file()));
+
+  RunCheckpoint again(dir / "stairs_0002", "inputs-1", 0.0);
+  const StairPathResult resumed = run_stair_path(start, prog, step, settings, &again);
+  EXPECT_EQ(again.saves(), 1);  // it saved after point 3 only: points 1 and 2 were not walked again
+  expect_same_stair_rows(whole, resumed);
+
+  // A checkpoint of other inputs (another fingerprint) is not resumed: the path starts over
+  // and still gives the same bits.
+  RunCheckpoint other(dir / "stairs_0002", "inputs-2", 0.0);
+  const StairPathResult fresh = run_stair_path(start, prog, step, settings, &other);
+  EXPECT_EQ(other.saves(), 3);
+  expect_same_stair_rows(whole, fresh);
+}
+
+TEST(RunCheckpoint, AStateThatDoesNotMatchItsCheckpointIsNotResumed) {
+  const Simulation& start = test::small_isotropic_packing();
+  const fs::path dir = fresh_dir("mismatch");
+  RunCheckpoint cp(dir / "run", "inputs-1", 0.0);
+  EXPECT_FALSE(cp.load());  // nothing saved yet
+  cp.save(start, nlohmann::json{{"point", 1}});
+  auto loaded = cp.load();
+  ASSERT_TRUE(loaded);
+  EXPECT_EQ(loaded->progress.at("point"), 1);
+  EXPECT_EQ(Simulation(loaded->state).time(), start.time());
+
+  // Killed between the two writes: a newer state beside an older progress file.
+  Simulation later = start;
+  later.advance(3);
+  const std::string old_progress = soilprobe::read_file(cp.progress_file());
+  cp.save(later, nlohmann::json{{"point", 2}});
+  soilprobe::write_file_atomic(cp.progress_file(), old_progress);
+  EXPECT_FALSE(cp.load());
+  // A damaged progress file: not resumed either.
+  soilprobe::write_file_atomic(cp.progress_file(), "{\"fingerprint\": \"inputs-1\", \"state");
+  EXPECT_FALSE(cp.load());
+  cp.remove();
+  EXPECT_FALSE(fs::exists(cp.state_file()));
+  EXPECT_FALSE(fs::exists(cp.progress_file()));
+}
+
+TEST(RunCheckpoint, AKilledReloadResumesToTheBitsOfAnUninterruptedOne) {
+  const Simulation& unloaded = test::small_isotropic_packing();
+  loading::YieldProbing prog;
+  prog.yield_point = demanded_stress_point(unloaded);
+  prog.unload_Pa = 0.05 * prog.yield_point.p_Pa;
+  prog.reload_length_Pa = 0.04 * prog.yield_point.p_Pa;
+  YieldSettings settings;
+  settings.loading = quick_loading();
+  settings.increments = 3;
+  const double theta = 0.25 * soilprobe::kPi;
+
+  const ReloadResult whole = run_reload(unloaded, prog, theta, settings);
+  ASSERT_EQ(whole.rows.size(), 4u);
+  const fs::path dir = fresh_dir("reload");
+  RunCheckpoint dying = dying_checkpoint(dir / "reload_000", 1);
+  EXPECT_THROW(run_reload(unloaded, prog, theta, settings, &dying), Killed);
+  RunCheckpoint again(dir / "reload_000", "inputs-1", 0.0);
+  const ReloadResult resumed = run_reload(unloaded, prog, theta, settings, &again);
+  EXPECT_EQ(again.saves(), 1);  // after point 2 (point 3 is the last: no save)
+  ASSERT_EQ(resumed.rows.size(), whole.rows.size());
+  for (std::size_t k = 0; k < whole.rows.size(); ++k) {
+    EXPECT_EQ(resumed.rows[k].reload_Pa, whole.rows[k].reload_Pa) << k;
+    EXPECT_EQ(resumed.rows[k].de, whole.rows[k].de) << k;
+    EXPECT_EQ(resumed.rows[k].dgamma, whole.rows[k].dgamma) << k;
+  }
+  EXPECT_EQ(resumed.cost.relax_steps, whole.cost.relax_steps);
+}
+
+TEST(RunCheckpoint, AKilledBiaxialTestResumesToTheBitsOfAnUninterruptedOne) {
+  loading::BiaxialCompression prog;
+  prog.lateral_Pa = demanded_stress_point(test::small_isotropic_packing()).p_Pa;
+  prog.axial_strain = 2e-3;
+  prog.increments = 6;
+  BiaxialSettings settings;
+  settings.approach = quick_loading();
+  settings.strain_rate_per_ts = 1e-4;
+
+  Simulation a = test::small_isotropic_packing();
+  const soilprobe::CsvTable whole = run_biaxial(a, prog, settings);
+  ASSERT_EQ(whole.rows(), 7u);
+
+  const fs::path dir = fresh_dir("biaxial");
+  Simulation b = test::small_isotropic_packing();
+  RunCheckpoint dying = dying_checkpoint(dir / "biaxial", 3);
+  EXPECT_THROW(run_biaxial(b, prog, settings, {}, &dying), Killed);
+  Simulation c = test::small_isotropic_packing();  // the job starts again from its input
+  RunCheckpoint again(dir / "biaxial", "inputs-1", 0.0);
+  const soilprobe::CsvTable resumed = run_biaxial(c, prog, settings, {}, &again);
+  EXPECT_EQ(again.saves(), 2);  // after rows 4 and 5: rows 1-3 were not computed again
+  ASSERT_EQ(resumed.rows(), whole.rows());
+  ASSERT_EQ(resumed.columns(), whole.columns());
+  for (std::size_t r = 0; r < whole.rows(); ++r)
+    for (std::size_t k = 0; k < whole.columns().size(); ++k)
+      EXPECT_EQ(resumed.at(r, k), whole.at(r, k)) << "row " << r << " column " << whole.columns()[k];
+  EXPECT_EQ(c.time(), a.time());
+  EXPECT_EQ(c.step_count(), a.step_count());
+}
+
+TEST(RunCheckpoint, ACampaignRemovesARunsCheckpointWhenItStoresTheRun) {
+  const fs::path dir = fresh_dir("campaign");
+  const Campaign campaign(dir, "fp");
+  RunCheckpoint cp = campaign.checkpoint("stairs_0040", 0.0);
+  cp.save(test::small_isotropic_packing(), nlohmann::json{{"point", 7}});
+  ASSERT_TRUE(campaign.checkpoint("stairs_0040").load());  // the campaign's fingerprint
+  EXPECT_FALSE(RunCheckpoint(dir / "stairs_0040", "other").load());
+  std::vector<CampaignRun> runs{{"stairs_0040", [] { return nlohmann::json{{"done", true}}; }}};
+  CampaignOptions o;
+  const auto results = campaign.run(runs, o);
+  ASSERT_TRUE(results[0]);
+  EXPECT_FALSE(fs::exists(cp.state_file()));
+  EXPECT_FALSE(fs::exists(cp.progress_file()));
+}
