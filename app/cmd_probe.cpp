@@ -59,11 +59,11 @@ class ProbeCommand final : public cli::Command {
         {"approach_alpha4", approach.alpha4}, {"criterion", dem_.probe_settings().to_json()["relaxation"]},
         {"control", dem_.control_json()}, {"version", version_string()}};
     const std::string start_fp = sha256_hex(start_key.dump());
-    dem::Simulation start = app::cached_start_state(ctx.out / "runs", start_fp, [&] {
+    dem::Simulation start = app::cached_start_state(ctx.out / "runs", start_fp, [&](dem::RunCheckpoint& checkpoint) {
       dem::Simulation sim = dem_.load_start(state_file);
       sim.set_threads(dem_.worker_count());
       spdlog::info("probe: bringing the sample to (p, q) = ({:.6g}, {:.6g}) Pa", env.at.p_Pa, env.at.q_Pa);
-      const dem::LoadingRecord rec = dem::bring_to_stress(sim, env.at, approach);
+      const dem::LoadingRecord rec = dem::bring_to_stress(sim, env.at, approach, {}, &checkpoint);
       spdlog::info("probe: start state relaxed ({} ramp + {} relaxation steps)", rec.ramp_steps,
                    rec.relax_steps);
       return sim;

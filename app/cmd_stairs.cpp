@@ -123,12 +123,12 @@ class StairsCommand final : public cli::Command {
         {"approach_alpha4", approach.alpha4}, {"criterion", approach.relaxation.to_json()},
         {"control", dem_.control_json()}, {"version", version_string()}};
     const std::string start_fp = sha256_hex(start_key.dump());
-    const dem::Simulation start = app::cached_start_state(ctx.out / "runs", start_fp, [&] {
+    const dem::Simulation start = app::cached_start_state(ctx.out / "runs", start_fp, [&](dem::RunCheckpoint& checkpoint) {
       dem::Simulation sim = dem_.load_start(state_file);
       sim.set_threads(dem_.worker_count());
       spdlog::info("stairs: bringing the sample to (p, q) = ({:.6g}, {:.6g}) Pa", prog.from.p_Pa,
                    prog.from.q_Pa);
-      dem::bring_to_stress(sim, prog.from, approach);
+      dem::bring_to_stress(sim, prog.from, approach, {}, &checkpoint);
       return sim;
     });
 

@@ -75,12 +75,12 @@ class YieldCommand final : public cli::Command {
         {"approach_alpha4", approach.alpha4},         {"criterion", approach.relaxation.to_json()},
         {"control", dem_.control_json()}, {"version", version_string()}};
     const std::string start_fp = sha256_hex(start_key.dump());
-    const dem::Simulation unloaded = app::cached_start_state(ctx.out / "runs", start_fp, [&] {
+    const dem::Simulation unloaded = app::cached_start_state(ctx.out / "runs", start_fp, [&](dem::RunCheckpoint& checkpoint) {
       dem::Simulation sim = dem_.load_start(state_file);
       sim.set_threads(dem_.worker_count());
       spdlog::info("yield: loading the sample to (p, q) = ({:.6g}, {:.6g}) Pa", prog.yield_point.p_Pa,
                    prog.yield_point.q_Pa);
-      dem::bring_to_stress(sim, prog.yield_point, approach);
+      dem::bring_to_stress(sim, prog.yield_point, approach, {}, &checkpoint);
       if (prog.unload_Pa > 0) {
         spdlog::info("yield: unloading to (p, q) = ({:.6g}, {:.6g}) Pa", u.p_Pa, u.q_Pa);
         dem::ramp_and_relax(sim, u, approach, "yield: unloading");

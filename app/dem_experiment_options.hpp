@@ -137,9 +137,12 @@ struct DemExperimentOptions {
 /// (a killed run does not redo the approach). Returns the relaxed simulation, always as
 /// restored from the state file, so that a first run, a resumed run and every MPI rank
 /// clone bit-identical states. Under MPI only rank 0 computes (and caches); the others
-/// receive the state file's bytes from it (app/campaign_mpi.hpp).
+/// receive the state file's bytes from it (app/campaign_mpi.hpp). `compute` gets the
+/// checkpoint of the approach (`dir/start.partial.*`, the same fingerprint) to hand to
+/// dem::bring_to_stress, so that an approach killed during a long relaxation continues
+/// where it was saved; it is removed when the start state is stored.
 inline dem::Simulation cached_start_state(const std::filesystem::path& dir, const std::string& fingerprint,
-                                          const std::function<dem::Simulation()>& compute) {
+                                          const std::function<dem::Simulation(dem::RunCheckpoint&)>& compute) {
   const MpiSession& mpi = MpiSession::get();
   std::string bytes;
   if (mpi.rank() == 0) {
@@ -150,7 +153,8 @@ inline dem::Simulation cached_start_state(const std::filesystem::path& dir, cons
     const auto stored = cache.finished("start");
     if (!(stored && std::filesystem::exists(file, ec) &&
           sha256_file(file) == stored->value("sha256", std::string()))) {
-      const dem::Simulation sim = compute();
+      dem::RunCheckpoint checkpoint = cache.checkpoint("start");
+      const dem::Simulation sim = compute(checkpoint);
       dem::save_state(sim, file);
       cache.store("start", nlohmann::json{{"sha256", sha256_file(file)}});
     }

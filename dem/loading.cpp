@@ -18,14 +18,16 @@ void advance_observed(Simulation& sim, double t_end, const StepObserver& observe
 }
 
 RelaxationResult relax_to_equilibrium(Simulation& sim, const EquilibriumCriterion& c,
-                                      const StepObserver& observer) {
+                                      const StepObserver& observer, const RelaxationResume& resume) {
   if (!(c.check_interval_ratio > 0) || !(c.max_time_ratio > 0) || !(c.kinetic_ratio > 0) ||
       !(c.unbalanced_ratio > 0) || !(c.wall_stress_tolerance > 0) || !(c.strain_rate >= 0) ||
       !std::isfinite(c.strain_rate))
     throw InputError("equilibrium criterion: every ratio and time must be > 0 (strain_rate >= 0)");
   const double ts = sim.parameters().t_s();
-  const double t_start = sim.time();
-  const std::int64_t s_start = sim.step_count();
+  const RelaxationClock clock =
+      resume.from ? *resume.from : RelaxationClock{sim.time(), sim.step_count()};
+  const double t_start = clock.t_start;
+  const std::int64_t s_start = clock.s_start;
   const double t_max = t_start + c.max_time_ratio * ts;
   RelaxationResult r;
   double w0 = sim.width(), h0 = sim.height(), t0 = sim.time();
@@ -51,6 +53,7 @@ RelaxationResult relax_to_equilibrium(Simulation& sim, const EquilibriumCriterio
       r.converged = true;
       break;
     }
+    if (resume.at_check && sim.time() < t_max) resume.at_check(sim, clock);
   }
   r.duration = sim.time() - t_start;
   r.steps = sim.step_count() - s_start;

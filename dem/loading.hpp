@@ -47,10 +47,31 @@ struct RelaxationResult {
 /// Called now and then with the simulation (for progress displays and checkpoints).
 using StepObserver = std::function<void(const Simulation&)>;
 
+/// Where a relaxation stands at one of its checks: when and at which step it began (its
+/// time limit and its counts run from there). With the state saved at that check it is all
+/// a relaxation needs to go on as if never stopped (a check leaves nothing else behind: the
+/// frame criterion's reference is the frame at the check).
+struct RelaxationClock {
+  double t_start = 0.0;
+  std::int64_t s_start = 0;
+};
+
+/// A relaxation that can be stopped and continued (for the checkpoint of a long approach,
+/// dem/run_checkpoint.hpp): `at_check`, if set, is called after every check that did not end
+/// the relaxation, with the simulation and the clock (save both there); `from`, if set,
+/// continues the relaxation of that clock, `sim` being the state saved at that check.
+struct RelaxationResume {
+  const RelaxationClock* from = nullptr;
+  std::function<void(const Simulation&, const RelaxationClock&)> at_check;
+};
+
 /// Steps until the criterion holds (returns converged = true) or max_time passes
-/// (converged = false; the caller decides whether that is an error).
+/// (converged = false; the caller decides whether that is an error). A relaxation continued
+/// through `resume.from` takes the same steps, checks and outcome, bit for bit, as the one
+/// that was stopped.
 RelaxationResult relax_to_equilibrium(Simulation& sim, const EquilibriumCriterion& criterion,
-                                      const StepObserver& observer = {});
+                                      const StepObserver& observer = {},
+                                      const RelaxationResume& resume = {});
 
 /// Ramps both axes (stress-controlled from now on) from the stresses they demand now to
 /// sigma_x_to (vertical walls) and sigma_y_to (horizontal walls) [Pa, compressive] with

@@ -65,9 +65,10 @@ std::string RelaxationOutcome::describe() const {
 }
 
 RelaxationOutcome relax(Simulation& sim, const RelaxationCriterion& c,
-                        const std::function<void(const Simulation&)>& observer) {
+                        const std::function<void(const Simulation&)>& observer,
+                        const RelaxationResume& resume) {
   c.validate("relaxation");
-  const RelaxationResult r = relax_to_equilibrium(sim, c, observer);
+  const RelaxationResult r = relax_to_equilibrium(sim, c, observer, resume);
   RelaxationOutcome out;
   out.converged = r.converged;
   out.duration = r.duration;

@@ -56,7 +56,10 @@ struct RelaxationOutcome {
 
 /// Steps until the criterion holds or max_time passes (converged = false): the engine's
 /// relax_to_equilibrium() after validate(). `observer`, if set, is called every 1000 steps.
+/// `resume` as for relax_to_equilibrium (a relaxation that is saved at its checks and
+/// continued from such a save).
 RelaxationOutcome relax(Simulation& sim, const RelaxationCriterion& criterion,
-                        const std::function<void(const Simulation&)>& observer = {});
+                        const std::function<void(const Simulation&)>& observer = {},
+                        const RelaxationResume& resume = {});
 
 }  // namespace soilprobe::dem

@@ -1,12 +1,15 @@
-// The checkpoint of one long DEM run (a stair path, a reload direction of a yield test, a
-// biaxial test): the simulation state and the results so far, so that a run killed after
-// an hour resumes from its last saved point instead of from its start.
+// The checkpoint of one long DEM run (the approach to a start state, a stair path, a reload
+// direction of a yield test, a biaxial test): the simulation state and the results so far,
+// so that a run killed after an hour resumes from its last saved point instead of from its
+// start.
 //
 // Why. The runs of a campaign (dem/campaign.hpp) are stored when they finish, and a killed
 // campaign recomputes only the runs that had not finished. At the paper's scale one run can
 // be long (the 0.01 p0 stair path walks 80 relaxed points, ~4 M steps; a 10 % biaxial test
-// 2 M), and a campaign run in pieces on a machine that is shared or time-limited lost
-// every such run that was under way. Now such a run saves itself now and then.
+// 2 M; the approach to a creeping sheared state up to 6 M), and a campaign run in pieces on a
+// machine that is shared or time-limited lost every such run that was under way. Now such a
+// run saves itself now and then (a relaxation at its checks, dem/loading.hpp
+// RelaxationResume; a path after its points).
 //
 // What is saved, in two files beside the run's result: `<stem>.partial.state` (the state
 // file of dem/state_file.hpp: every Gear derivative, contact spring and wall program, so

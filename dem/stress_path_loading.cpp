@@ -1,6 +1,9 @@
 #include "dem/stress_path_loading.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
 
 #include "common/error.hpp"
 #include "common/log.hpp"
@@ -99,32 +102,113 @@ LoadingRecord ramp_and_relax(Simulation& sim, const loading::StressPoint& target
   return rec;
 }
 
+namespace {
+
+nlohmann::json record_to_json(const LoadingRecord& r) {
+  return {{"ramp_time_s", r.ramp_time_s}, {"relax_time_s", r.relax_time_s},
+          {"ramp_steps", r.ramp_steps}, {"relax_steps", r.relax_steps}};
+}
+LoadingRecord record_from_json(const nlohmann::json& j) {
+  LoadingRecord r;
+  r.ramp_time_s = j.at("ramp_time_s");
+  r.relax_time_s = j.at("relax_time_s");
+  r.ramp_steps = j.at("ramp_steps");
+  r.relax_steps = j.at("relax_steps");
+  return r;
+}
+
+}  // namespace
+
 LoadingRecord bring_to_stress(Simulation& sim, const loading::StressPoint& target,
-                              const LoadingSettings& settings, const StepObserver& observer) {
-  LoadingRecord rec;
+                              const LoadingSettings& settings, const StepObserver& observer,
+                              RunCheckpoint* checkpoint) {
+  // The legs of the route, decided from the state the approach starts from.
+  struct Leg {
+    loading::StressPoint to;
+    bool ramp;  // false: relax only (the sample demands the target already)
+    std::string what;
+  };
+  std::vector<Leg> legs;
   const loading::StressPoint now = demanded_stress_point(sim);
   const loading::StressPoint iso{target.sigma_l_Pa(), 0.0};
   const double tol = 1e-9 * std::max(1.0, std::abs(target.p_Pa));
-  if (std::abs(now.p_Pa - target.p_Pa) <= tol && std::abs(now.q_Pa - target.q_Pa) <= tol) {
+  auto at = [&](const loading::StressPoint& a, const loading::StressPoint& b) {
+    return std::abs(a.p_Pa - b.p_Pa) <= tol && std::abs(a.q_Pa - b.q_Pa) <= tol;
+  };
+  if (at(now, target)) {
     // Already there (e.g. a state saved at the target): only relax.
-    const RelaxationOutcome r = relax(sim, settings.relaxation, observer);
-    rec.relax_time_s = r.duration;
-    rec.relax_steps = static_cast<long>(r.steps);
-    rec.converged = r.converged;
-    if (!r.converged && settings.require_equilibrium)
-      throw ComputationError("relaxation at the start stress: " + r.describe());
-    return rec;
+    legs.push_back({target, false, "relaxation at the start stress"});
+  } else {
+    if (!at(now, iso))
+      legs.push_back({iso, true, "isotropic compression to p = " + std::to_string(iso.p_Pa) + " Pa"});
+    if (std::abs(target.q_Pa) > tol || legs.empty())
+      legs.push_back({target, true,
+                      "loading at constant lateral stress to (p, q) = (" +
+                          std::to_string(target.p_Pa) + ", " + std::to_string(target.q_Pa) + ") Pa"});
   }
-  if (std::abs(now.p_Pa - iso.p_Pa) > tol || std::abs(now.q_Pa) > tol)
-    rec.add(ramp_and_relax(sim, iso, settings, "isotropic compression to p = " +
-                                                   std::to_string(iso.p_Pa) + " Pa",
-                           observer));
-  if (std::abs(target.q_Pa) > tol || rec.ramp_steps == 0)
-    rec.add(ramp_and_relax(sim, target, settings,
-                           "loading at constant lateral stress to (p, q) = (" +
-                               std::to_string(target.p_Pa) + ", " + std::to_string(target.q_Pa) +
-                               ") Pa",
-                           observer));
+  settings.validate("approach");
+  settings.relaxation.validate("approach");
+
+  // A checkpoint of this approach: the leg it was relaxing, the records of the legs before
+  // it and of its ramp, and the relaxation's clock.
+  LoadingRecord rec;
+  std::size_t first_leg = 0;
+  LoadingRecord resumed_leg;
+  RelaxationClock resumed_clock;
+  bool resuming = false;
+  if (checkpoint) {
+    if (auto saved = checkpoint->load()) {
+      const nlohmann::json& j = saved->progress;
+      first_leg = j.at("leg");
+      if (first_leg >= legs.size())
+        throw ComputationError(checkpoint->progress_file().string() +
+                               ": a checkpoint of another approach; delete it");
+      rec = record_from_json(j.at("before"));
+      resumed_leg = record_from_json(j.at("leg_record"));
+      resumed_clock = {j.at("clock").at("t_start"), j.at("clock").at("s_start")};
+      const int threads = sim.threads();
+      sim = Simulation(std::move(saved->state));
+      sim.set_threads(threads);
+      resuming = true;
+      spdlog::info("approach: resuming the relaxation of leg {} of {} ({}) after {} steps "
+                   "(checkpoint {})",
+                   first_leg + 1, legs.size(), legs[first_leg].what,
+                   sim.step_count() - resumed_clock.s_start,
+                   checkpoint->progress_file().filename().string());
+    }
+  }
+  for (std::size_t k = first_leg; k < legs.size(); ++k) {
+    const Leg& leg = legs[k];
+    LoadingRecord leg_rec;
+    RelaxationResume resume;
+    if (resuming && k == first_leg) {
+      leg_rec = resumed_leg;
+      resume.from = &resumed_clock;
+    } else if (leg.ramp) {
+      leg_rec = smooth_ramp_to(sim, leg.to, settings.alpha4, leg.what, observer);
+    }
+    if (checkpoint)
+      resume.at_check = [&](const Simulation& s, const RelaxationClock& clock) {
+        checkpoint->maybe_save(s, [&] {
+          return nlohmann::json{{"leg", k},
+                                {"before", record_to_json(rec)},
+                                {"leg_record", record_to_json(leg_rec)},
+                                {"clock", {{"t_start", clock.t_start}, {"s_start", clock.s_start}}}};
+        });
+      };
+    const RelaxationOutcome r = relax(sim, settings.relaxation, observer, resume);
+    leg_rec.relax_time_s = r.duration;
+    leg_rec.relax_steps = static_cast<long>(r.steps);
+    leg_rec.converged = r.converged;
+    if (!r.converged) {
+      const std::string msg = leg.what + ": no equilibrium within " +
+                              std::to_string(settings.relaxation.max_time_ratio) + " t_s: " +
+                              r.describe() + "; raise --relax-max or loosen the tolerances";
+      if (settings.require_equilibrium) throw ComputationError(msg);
+      spdlog::warn("{}", msg);
+    }
+    rec.add(leg_rec);
+  }
   return rec;
 }
 

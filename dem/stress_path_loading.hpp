@@ -17,6 +17,7 @@
 
 #include "common/loading_program.hpp"
 #include "dem/relaxation.hpp"
+#include "dem/run_checkpoint.hpp"
 #include "dem/simulation.hpp"
 
 namespace soilprobe::dem {
@@ -62,7 +63,15 @@ LoadingRecord ramp_and_hold(Simulation& sim, const loading::StressPoint& target,
 /// From the current (any) state to `target` along the vocabulary's route: isotropic to
 /// p = target.p - target.q, then at constant lateral stress to target. Legs of zero length
 /// are skipped; a sample already at `target` is only relaxed.
+///
+/// With a checkpoint (dem/run_checkpoint.hpp; its fingerprint must name `sim`'s state, the
+/// target and the settings) the relaxations save the state and the clock at their checks
+/// (at most every interval of the checkpoint): the relaxation of a creeping sheared state
+/// can last 60 000 t_s (6 M steps). An approach that finds a checkpoint of its inputs
+/// continues from it instead of from `sim` (the legs before it are not walked again), and
+/// ends in the same bits as an uninterrupted one.
 LoadingRecord bring_to_stress(Simulation& sim, const loading::StressPoint& target,
-                              const LoadingSettings& settings, const StepObserver& observer = {});
+                              const LoadingSettings& settings, const StepObserver& observer = {},
+                              RunCheckpoint* checkpoint = nullptr);
 
 }  // namespace soilprobe::dem

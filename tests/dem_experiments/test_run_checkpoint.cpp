@@ -1,5 +1,5 @@
-// Checkpoints of long DEM runs (dem/run_checkpoint.hpp): a stair path, a yield reload and a
-// biaxial test killed after their n-th checkpoint (a test throws from the checkpoint's
+// Checkpoints of long DEM runs (dem/run_checkpoint.hpp): a stair path, a yield reload, a
+// biaxial test and the approach to a stress state killed after their n-th checkpoint (a test throws from the checkpoint's
 // after_save hook: the files on disk are those a SIGKILL after that save would leave) and
 // run again give the bits of the uninterrupted run; a checkpoint of other inputs, or one
 // whose state does not match it, is not resumed; a stored result removes its checkpoint.
@@ -13,6 +13,7 @@
 #include "dem/biaxial_test.hpp"
 #include "dem/campaign.hpp"
 #include "dem/run_checkpoint.hpp"
+#include "dem/state_file.hpp"
 #include "dem/stair_test.hpp"
 #include "dem/yield_probe.hpp"
 #include "packing_fixture.hpp"
@@ -199,4 +200,49 @@ TEST(RunCheckpoint, ACampaignRemovesARunsCheckpointWhenItStoresTheRun) {
   ASSERT_TRUE(results[0]);
   EXPECT_FALSE(fs::exists(cp.state_file()));
   EXPECT_FALSE(fs::exists(cp.progress_file()));
+}
+
+TEST(RunCheckpoint, AnApproachKilledInEitherLegResumesToTheBitsOfAnUninterruptedOne) {
+  // Two legs (isotropic to sigma_l = p - q, then at constant sigma_l to q), each a ramp and a
+  // relaxation checked every 2 t_s and saved at every check.
+  const Simulation& start = test::small_isotropic_packing();
+  const loading::StressPoint p0 = demanded_stress_point(start);
+  const loading::StressPoint target{p0.p_Pa, 0.1 * p0.p_Pa};
+  LoadingSettings settings = quick_loading();
+  settings.relaxation.kinetic_ratio = 3e-5;
+  settings.relaxation.check_interval_ratio = 2.0;
+  settings.relaxation.max_time_ratio = 100.0;
+
+  const fs::path dir = fresh_dir("approach");
+  std::vector<int> leg_of_save;
+  RunCheckpoint counting(dir / "count", "inputs-1", 0.0);
+  counting.after_save = [&](int) {
+    const auto j = nlohmann::json::parse(soilprobe::read_file(counting.progress_file()));
+    leg_of_save.push_back(j.at("progress").at("leg"));
+  };
+  Simulation whole = start;
+  const LoadingRecord whole_rec = bring_to_stress(whole, target, settings, {}, &counting);
+  const std::string whole_bits = serialize_state(whole.state());
+  ASSERT_GE(leg_of_save.size(), 2u);
+  ASSERT_EQ(leg_of_save.front(), 0);  // saved in the isotropic leg ...
+  ASSERT_EQ(leg_of_save.back(), 1);   // ... and in the shear leg
+  EXPECT_EQ(whole_bits, serialize_state([&] {  // a checkpoint changes nothing of the run
+              Simulation plain = start;
+              bring_to_stress(plain, target, settings);
+              return plain.state();
+            }()));
+
+  for (const int n : {1, static_cast<int>(leg_of_save.size())}) {
+    const fs::path stem = dir / ("killed_" + std::to_string(n));
+    Simulation killed = start;
+    RunCheckpoint dying = dying_checkpoint(stem, n);
+    EXPECT_THROW(bring_to_stress(killed, target, settings, {}, &dying), Killed) << n;
+    Simulation again = start;  // the job starts again from its input state
+    RunCheckpoint cp(stem, "inputs-1", 0.0);
+    const LoadingRecord rec = bring_to_stress(again, target, settings, {}, &cp);
+    EXPECT_EQ(cp.saves(), static_cast<int>(leg_of_save.size()) - n) << n;
+    EXPECT_EQ(serialize_state(again.state()), whole_bits) << "killed after save " << n;
+    EXPECT_EQ(rec.ramp_steps, whole_rec.ramp_steps) << n;
+    EXPECT_EQ(rec.relax_steps, whole_rec.relax_steps) << n;
+  }
 }
