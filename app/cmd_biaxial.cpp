@@ -13,6 +13,7 @@
 
 #include "app/dem_experiment_options.hpp"
 #include "common/biaxial_summary.hpp"
+#include "common/code_fingerprint.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/provenance.hpp"
@@ -76,11 +77,12 @@ class BiaxialCommand final : public cli::Command {
     // Each test keeps a checkpoint in the output folder (<stem>.partial.state/.json, saved
     // every 30 s of the axial loading): a killed job resumes its test where it was saved.
     // Its fingerprint is that of everything the table depends on: the start state as loaded
-    // (with any parameter overrides) and the test's settings.
+    // (with any parameter overrides), the test's settings and the DEM code.
     auto checkpoint_for = [&](const dem::Simulation& start, const dem::BiaxialSettings& s,
                               const std::string& stem) {
       const nlohmann::json inputs = {
           {"start_state_sha256", sha256_hex(dem::serialize_state(start.state()))},
+          {"code", code_fingerprint("dem")},
           {"lateral_Pa", prog.lateral_Pa},
           {"axial_strain", prog.axial_strain},
           {"increments", prog.increments},

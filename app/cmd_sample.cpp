@@ -5,10 +5,13 @@
 #include <cmath>
 
 #include "common/cli.hpp"
+#include "common/code_fingerprint.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/progress.hpp"
+#include "common/provenance.hpp"
 #include "common/result_files.hpp"
+#include "dem/run_checkpoint.hpp"
 #include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
 #include "dem/vtk_output.hpp"
@@ -95,7 +98,13 @@ class SampleCommand final : public cli::Command {
     auto observer = [&](const std::string&, const dem::Simulation& s) {
       progress.update(std::min(0.99, s.time() / budget));
     };
-    dem::PreparedSample ps = dem::prepare_sample(params, opt, observer);
+    // A killed preparation continues from its checkpoint (sample.partial.*, saved every
+    // 30 s) when run again with the same options and the same DEM code.
+    const nlohmann::json inputs = {{"parameters", params.to_json()},
+                                   {"options", opt.to_json()},
+                                   {"code", code_fingerprint("dem")}};
+    dem::RunCheckpoint checkpoint(ctx.out / "sample", sha256_hex(inputs.dump()));
+    dem::PreparedSample ps = dem::prepare_sample(params, opt, observer, &checkpoint);
     progress.finish();
     const dem::Simulation& sim = ps.simulation;
 
@@ -145,6 +154,7 @@ class SampleCommand final : public cli::Command {
     Provenance prov = ctx.provenance();
     prov.seed = seed_;
     write_json_result(ctx.out / "sample.json", payload, prov);
+    checkpoint.remove();
     spdlog::info("sample: {} polygons, void ratio {:.4f} (interior {:.4f}), written to {}", sim.size(),
                  sim.void_ratio(), payload["void_ratio_interior"].get<double>(), ctx.out.string());
     return 0;

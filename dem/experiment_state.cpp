@@ -25,8 +25,16 @@ std::filesystem::path resolve_state_file(const std::filesystem::path& path, cons
                      ": no such file or folder (expected a DEM state file or a folder written by "
                      "`soilprobe sample`)");
   std::vector<std::filesystem::path> found;
+  // A checkpoint of an unfinished run (<run>.partial.state, dem/run_checkpoint.hpp) is not a
+  // result: a folder whose sample was being remade holds one beside its sample.state.
+  auto is_checkpoint = [](const std::filesystem::path& f) {
+    const std::string name = f.filename().string();
+    const std::string suffix = ".partial.state";
+    return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
   for (const auto& e : std::filesystem::directory_iterator(path))
-    if (e.is_regular_file() && has_state_magic(e.path())) found.push_back(e.path());
+    if (e.is_regular_file() && !is_checkpoint(e.path()) && has_state_magic(e.path()))
+      found.push_back(e.path());
   if (found.empty())
     throw InputError(option + " " + path.string() +
                      ": the folder holds no DEM state file (expected one written by `soilprobe sample`)");

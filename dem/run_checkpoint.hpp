@@ -1,5 +1,6 @@
-// The checkpoint of one long DEM run (the approach to a start state, a stair path, a reload
-// direction of a yield test, a biaxial test): the simulation state and the results so far,
+// The checkpoint of one long DEM run (the sample preparation, the approach to a start state,
+// a stair path, a reload direction of a yield test, a biaxial test): the simulation state
+// and the results so far,
 // so that a run killed after an hour resumes from its last saved point instead of from its
 // start.
 //

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -133,9 +134,33 @@ Simulation compressed_tiling(const DemParameters& parameters, int nx, int ny,
   return Simulation(parameters, std::move(shapes), x, std::vector<double>(x.size(), 0.0), lo, hi);
 }
 
+nlohmann::json SamplePreparationOptions::to_json() const {
+  const EquilibriumCriterion& c = relaxation;
+  return {{"nx", nx},
+          {"ny", ny},
+          {"seed", seed},
+          {"confining_pressure_Pa", confining_pressure},
+          {"cyclic_amplitude", cyclic_amplitude},
+          {"cycle_period_ratio", cycle_period_ratio},
+          {"target_void_ratio", target_void_ratio},
+          {"target_measure", target_measure == VoidRatioMeasure::Interior ? "interior" : "frame"},
+          {"interior_margin", interior_margin},
+          {"max_cycles", max_cycles},
+          {"consolidation_friction", consolidation_friction},
+          {"cycle_friction", cycle_friction},
+          {"consolidation_pressure_ratio", consolidation_pressure_ratio},
+          {"preparation_alpha1", preparation_alpha1},
+          {"preparation_alpha2", preparation_alpha2},
+          {"preparation_dt_ratio", preparation_dt_ratio},
+          {"relaxation",
+           {c.kinetic_ratio, c.unbalanced_ratio, c.wall_stress_tolerance, c.check_interval_ratio,
+            c.max_time_ratio, c.strain_rate}},
+          {"final_relaxation_ratio", final_relaxation_ratio}};
+}
+
 PreparedSample prepare_sample(const DemParameters& parameters,
                               const SamplePreparationOptions& o,
-                              const PreparationObserver& observer) {
+                              const PreparationObserver& observer, RunCheckpoint* checkpoint) {
   parameters.validate();
   check_option(o.nx >= 2 && o.nx <= 2000, "nx", "2..2000", o.nx);
   check_option(o.ny >= 2 && o.ny <= 2000, "ny", "2..2000", o.ny);
@@ -180,72 +205,155 @@ PreparedSample prepare_sample(const DemParameters& parameters,
 
   spdlog::info("sample: {} polygons, {}", sim.size(), parameters.dimensionless_summary(pc));
 
+  // The checkpoint, if there is one: the stage the preparation was in, what it had
+  // recorded, and the clock of the relaxation it was saved in (or the cycles done).
+  // Stages: 0 consolidation under gravity, 1 relaxation without gravity, 2 densification
+  // cycles, 3 final relaxation.
+  PreparedSample out{sim, stats, 0.0, 0.0, {}, false, false};
+  int resume_stage = -1;  // -1: from the start
+  RelaxationClock resume_clock;
+  int cycles_done = 0;
+  double t_begin = 0.0;
+  if (checkpoint) {
+    if (auto saved = checkpoint->load()) {
+      const nlohmann::json& j = saved->progress;
+      resume_stage = j.at("stage");
+      if (resume_stage < 0 || resume_stage > 3)
+        throw ComputationError(checkpoint->progress_file().string() +
+                               ": not a checkpoint of a sample preparation; delete it");
+      if (j.contains("clock")) resume_clock = {j["clock"].at("t_start"), j["clock"].at("s_start")};
+      out.void_ratio_after_consolidation = j.at("void_ratio_after_consolidation");
+      out.void_ratio_interior_after_consolidation = j.at("void_ratio_interior_after_consolidation");
+      for (const auto& h : j.at("history"))
+        out.history.push_back({h.at(0), h.at(1), h.at(2), h.at(3)});
+      out.target_reached = j.at("target_reached");
+      cycles_done = j.at("cycles_done");
+      t_begin = j.at("t_begin");
+      sim = Simulation(std::move(saved->state));
+      sim.set_threads(o.threads);
+      static const char* const kStages[] = {"consolidation under gravity",
+                                            "relaxation without gravity", "densification cycles",
+                                            "final relaxation"};
+      spdlog::info("sample: resuming in the {} after {} steps ({} cycles done; checkpoint {})",
+                   kStages[resume_stage], sim.step_count(), cycles_done,
+                   checkpoint->progress_file().filename().string());
+    }
+  }
+  auto progress = [&](int stage, const RelaxationClock* clock) {
+    nlohmann::json history = nlohmann::json::array();
+    for (const auto& h : out.history)
+      history.push_back({h.cycle, h.time, h.void_ratio, h.void_ratio_interior});
+    nlohmann::json j = {{"stage", stage},
+                        {"void_ratio_after_consolidation", out.void_ratio_after_consolidation},
+                        {"void_ratio_interior_after_consolidation",
+                         out.void_ratio_interior_after_consolidation},
+                        {"history", history},
+                        {"target_reached", out.target_reached},
+                        {"cycles_done", cycles_done},
+                        {"t_begin", t_begin}};
+    if (clock) j["clock"] = {{"t_start", clock->t_start}, {"s_start", clock->s_start}};
+    return j;
+  };
+  // The relaxation of `stage`, saved at its checks and continued from the checkpoint's clock
+  // if the preparation was stopped in it.
+  auto relax_stage = [&](int stage, const EquilibriumCriterion& criterion, const char* name) {
+    RelaxationResume resume;
+    if (resume_stage == stage) resume.from = &resume_clock;
+    if (checkpoint)
+      resume.at_check = [&, stage](const Simulation& state, const RelaxationClock& clock) {
+        checkpoint->maybe_save(state, [&] { return progress(stage, &clock); });
+      };
+    return relax_to_equilibrium(sim, criterion, stage_observer(name), resume);
+  };
+
   // 3. Consolidation under central gravity and the walls at p_c.
   const double mu = parameters.mu;
-  if (o.consolidation_friction >= 0) sim.set_friction(o.consolidation_friction);
-  const double radius = std::sqrt(sim.solid_area() / kPi);
-  const double pg = o.consolidation_pressure_ratio * pc;
-  sim.set_gravity(2.0 * pg / (parameters.rho * radius * radius));
-  sim.set_axis_control(Axis::X, AxisControl::smooth_ramp(0.0, pg, sim.time(), 100 * ts));
-  sim.set_axis_control(Axis::Y, AxisControl::smooth_ramp(0.0, pg, sim.time(), 100 * ts));
-  RelaxationResult r = relax_to_equilibrium(sim, o.relaxation, stage_observer("consolidation"));
-  spdlog::info("sample: consolidated under gravity in {:.0f} t_s (converged: {}), void ratio {:.4f}",
-               r.duration / ts, r.converged, sim.void_ratio());
-  sim.set_gravity(0.0);
-  if (o.consolidation_friction >= 0) sim.set_friction(mu);
-  smooth_stress_ramp(sim, pc, pc, 200 * ts, stage_observer("consolidation"));
-  r = relax_to_equilibrium(sim, o.relaxation, stage_observer("consolidation"));
-  PreparedSample out{sim, stats, sim.void_ratio(), 0.0, {}, false, false};
-  spdlog::info("sample: relaxed without gravity in {:.0f} t_s (converged: {}), void ratio {:.4f}",
-               r.duration / ts, r.converged, out.void_ratio_after_consolidation);
-  Simulation& s = out.simulation;
+  RelaxationResult r;
+  if (resume_stage <= 0) {
+    if (resume_stage < 0) {
+      if (o.consolidation_friction >= 0) sim.set_friction(o.consolidation_friction);
+      const double radius = std::sqrt(sim.solid_area() / kPi);
+      const double pg = o.consolidation_pressure_ratio * pc;
+      sim.set_gravity(2.0 * pg / (parameters.rho * radius * radius));
+      sim.set_axis_control(Axis::X, AxisControl::smooth_ramp(0.0, pg, sim.time(), 100 * ts));
+      sim.set_axis_control(Axis::Y, AxisControl::smooth_ramp(0.0, pg, sim.time(), 100 * ts));
+    }
+    r = relax_stage(0, o.relaxation, "consolidation");
+    spdlog::info("sample: consolidated under gravity in {:.0f} t_s (converged: {}), void ratio {:.4f}",
+                 r.duration / ts, r.converged, sim.void_ratio());
+  }
+  if (resume_stage <= 1) {
+    if (resume_stage < 1) {
+      sim.set_gravity(0.0);
+      if (o.consolidation_friction >= 0) sim.set_friction(mu);
+      smooth_stress_ramp(sim, pc, pc, 200 * ts, stage_observer("consolidation"));
+    }
+    r = relax_stage(1, o.relaxation, "consolidation");
+    out.void_ratio_after_consolidation = sim.void_ratio();
+    out.void_ratio_interior_after_consolidation = interior_void_ratio(sim, o.interior_margin);
+    spdlog::info("sample: relaxed without gravity in {:.0f} t_s (converged: {}), void ratio {:.4f}",
+                 r.duration / ts, r.converged, out.void_ratio_after_consolidation);
+  }
 
-  // 4. Cyclic densification.
+  // 4. Cyclic densification (saved after every cycle).
   const double t0 = o.cycle_period_ratio * ts;
   const bool interior = o.target_measure == VoidRatioMeasure::Interior;
   const char* measure_name = interior ? "interior void ratio" : "void ratio";
   auto target_measure = [&](const Simulation& state) {
     return interior ? interior_void_ratio(state, o.interior_margin) : state.void_ratio();
   };
-  out.void_ratio_interior_after_consolidation = interior_void_ratio(s, o.interior_margin);
-  if (target_measure(s) <= o.target_void_ratio) {
-    out.target_reached = true;
-    spdlog::warn("sample: the consolidated {} {:.4f} is already below the target {:.4f}",
-                 measure_name, target_measure(s), o.target_void_ratio);
-  } else if (o.max_cycles > 0) {
-    if (o.cycle_friction >= 0) s.set_friction(o.cycle_friction);
-    start_cyclic_loading(s, pc, o.cyclic_amplitude * pc, t0);
-    const double t_begin = s.time();
-    for (int c = 1; c <= o.max_cycles; ++c) {
-      advance_observed(s, t_begin + c * t0, stage_observer("densification"));
-      out.history.push_back({c, s.time(), s.void_ratio(), interior_void_ratio(s, o.interior_margin)});
-      spdlog::debug("sample: cycle {} void ratio {:.4f}, interior {:.4f}", c, s.void_ratio(),
-                    out.history.back().void_ratio_interior);
-      if (target_measure(s) <= o.target_void_ratio) {
+  if (resume_stage <= 2) {
+    bool cycle = resume_stage == 2;  // a checkpoint of stage 2 is one taken between cycles
+    if (resume_stage < 2) {
+      if (target_measure(sim) <= o.target_void_ratio) {
         out.target_reached = true;
-        break;
+        spdlog::warn("sample: the consolidated {} {:.4f} is already below the target {:.4f}",
+                     measure_name, target_measure(sim), o.target_void_ratio);
+      } else if (o.max_cycles > 0) {
+        if (o.cycle_friction >= 0) sim.set_friction(o.cycle_friction);
+        start_cyclic_loading(sim, pc, o.cyclic_amplitude * pc, t0);
+        t_begin = sim.time();
+        cycle = true;
       }
     }
-    spdlog::info("sample: {} densification cycles, void ratio {:.4f}, interior {:.4f} (target {:.4f} "
-                 "for the {})",
-                 out.history.size(), s.void_ratio(), interior_void_ratio(s, o.interior_margin),
-                 o.target_void_ratio, measure_name);
+    if (cycle) {
+      for (int c = cycles_done + 1; c <= o.max_cycles; ++c) {
+        advance_observed(sim, t_begin + c * t0, stage_observer("densification"));
+        out.history.push_back({c, sim.time(), sim.void_ratio(), interior_void_ratio(sim, o.interior_margin)});
+        spdlog::debug("sample: cycle {} void ratio {:.4f}, interior {:.4f}", c, sim.void_ratio(),
+                      out.history.back().void_ratio_interior);
+        cycles_done = c;
+        if (target_measure(sim) <= o.target_void_ratio) {
+          out.target_reached = true;
+          break;
+        }
+        if (checkpoint && c < o.max_cycles)
+          checkpoint->maybe_save(sim, [&] { return progress(2, nullptr); });
+      }
+      spdlog::info("sample: {} densification cycles, void ratio {:.4f}, interior {:.4f} (target {:.4f} "
+                   "for the {})",
+                   out.history.size(), sim.void_ratio(), interior_void_ratio(sim, o.interior_margin),
+                   o.target_void_ratio, measure_name);
+    }
   }
 
   // 5. Back to the isotropic stress p_c with the model's own friction and control
   // parameters; relax.
-  s.set_friction(mu);
-  smooth_stress_ramp(s, pc, pc, t0, stage_observer("final relaxation"));
-  s.set_control_parameters(parameters.alpha1, parameters.alpha2, parameters.alpha3,
-                           parameters.dt_ratio);
+  if (resume_stage < 3) {
+    sim.set_friction(mu);
+    smooth_stress_ramp(sim, pc, pc, t0, stage_observer("final relaxation"));
+    sim.set_control_parameters(parameters.alpha1, parameters.alpha2, parameters.alpha3,
+                               parameters.dt_ratio);
+  }
   EquilibriumCriterion final_criterion = o.relaxation;
   final_criterion.max_time_ratio = o.final_relaxation_ratio;
   final_criterion.check_interval_ratio = std::min(final_criterion.check_interval_ratio,
                                                   0.25 * o.final_relaxation_ratio);
-  r = relax_to_equilibrium(s, final_criterion, stage_observer("final relaxation"));
+  r = relax_stage(3, final_criterion, "final relaxation");
   out.final_relaxation_converged = r.converged;
   spdlog::info("sample: final relaxation {:.0f} t_s (converged: {}), void ratio {:.4f}, interior {:.4f}",
-               r.duration / ts, r.converged, s.void_ratio(), interior_void_ratio(s, o.interior_margin));
+               r.duration / ts, r.converged, sim.void_ratio(), interior_void_ratio(sim, o.interior_margin));
+  out.simulation = std::move(sim);
   return out;
 }
 

@@ -26,10 +26,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "dem/loading.hpp"
+#include "dem/run_checkpoint.hpp"
 #include "dem/simulation.hpp"
 #include "dem/voronoi.hpp"
 
@@ -72,6 +74,9 @@ struct SamplePreparationOptions {
   EquilibriumCriterion relaxation{1e-2, 1e-2, 1e-2, 5.0, 3000.0};  ///< steps 3 and 5
   double final_relaxation_ratio = 100.0;  ///< longest final relaxation / t_s
   int threads = 1;
+  /// Every option the sample depends on (not `threads`: the results do not), e.g. for the
+  /// fingerprint of a checkpoint.
+  nlohmann::json to_json() const;
 };
 
 /// One point of the densification history.
@@ -97,9 +102,16 @@ using PreparationObserver = std::function<void(const std::string& stage, const S
 
 /// Runs the whole procedure. Throws InputError for bad options (naming the option) and
 /// ComputationError if the dynamics become unstable.
+///
+/// With a checkpoint (dem/run_checkpoint.hpp; its fingerprint must name the parameters and
+/// options) the preparation saves its state, stage and records at most every interval of
+/// the checkpoint (at the checks of its relaxations and after each densification cycle), and
+/// a preparation that finds a checkpoint of its inputs continues from it: the sample is
+/// bit-identical to an uninterrupted preparation's.
 PreparedSample prepare_sample(const DemParameters& parameters,
                               const SamplePreparationOptions& options,
-                              const PreparationObserver& observer = {});
+                              const PreparationObserver& observer = {},
+                              RunCheckpoint* checkpoint = nullptr);
 
 /// The void ratio of the paper's definition, nu = V_t / (V_f - V_0) - 1, over the window of
 /// the frame shrunk by `margin` ell on every side: V_t the window's area, V_f the polygons'

@@ -1,18 +1,24 @@
 // Checkpoints of long DEM runs (dem/run_checkpoint.hpp): a stair path, a yield reload, a
-// biaxial test and the approach to a stress state killed after their n-th checkpoint (a test throws from the checkpoint's
+// biaxial test, the approach to a stress state and the sample preparation killed after
+// their n-th checkpoint (a test throws from the checkpoint's
 // after_save hook: the files on disk are those a SIGKILL after that save would leave) and
 // run again give the bits of the uninterrupted run; a checkpoint of other inputs, or one
 // whose state does not match it, is not resumed; a stored result removes its checkpoint.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
+#include <vector>
 
 #include "common/atomic_file.hpp"
 #include "common/conventions.hpp"
 #include "dem/biaxial_test.hpp"
 #include "dem/campaign.hpp"
+#include "dem/experiment_state.hpp"
 #include "dem/run_checkpoint.hpp"
+#include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
 #include "dem/stair_test.hpp"
 #include "dem/yield_probe.hpp"
@@ -245,4 +251,63 @@ TEST(RunCheckpoint, AnApproachKilledInEitherLegResumesToTheBitsOfAnUninterrupted
     EXPECT_EQ(rec.ramp_steps, whole_rec.ramp_steps) << n;
     EXPECT_EQ(rec.relax_steps, whole_rec.relax_steps) << n;
   }
+}
+
+TEST(RunCheckpoint, ASamplePreparationKilledInAnyStageResumesToTheBitsOfAnUninterruptedOne) {
+  // The quick sample of `soilprobe sample --quick` (25 polygons, 2 densification cycles).
+  DemParameters params;
+  SamplePreparationOptions o;
+  o.nx = o.ny = 5;
+  o.max_cycles = 2;
+  o.interior_margin = 1.0;
+  o.relaxation.max_time_ratio = 800;
+  o.final_relaxation_ratio = 20;
+
+  const fs::path dir = fresh_dir("sample");
+  std::vector<int> stage_of_save;
+  RunCheckpoint counting(dir / "count", "inputs-1", 0.0);
+  counting.after_save = [&](int) {
+    const auto j = nlohmann::json::parse(soilprobe::read_file(counting.progress_file()));
+    stage_of_save.push_back(j.at("progress").at("stage"));
+  };
+  const PreparedSample whole = prepare_sample(params, o, {}, &counting);
+  const std::string whole_bits = serialize_state(whole.simulation.state());
+  EXPECT_EQ(serialize_state(prepare_sample(params, o).simulation.state()), whole_bits);
+  ASSERT_EQ(whole.history.size(), 2u);
+
+  // Kill it at the first save of every stage that saved (the relaxations under gravity and
+  // without, between the cycles, the final relaxation) and at the last save.
+  std::vector<int> kill_at;
+  int saves_per_stage[4] = {0, 0, 0, 0};
+  for (std::size_t k = 0; k < stage_of_save.size(); ++k) {
+    ++saves_per_stage[stage_of_save[k]];
+    if (k == 0 || stage_of_save[k] != stage_of_save[k - 1]) kill_at.push_back(static_cast<int>(k) + 1);
+  }
+  if (kill_at.back() != static_cast<int>(stage_of_save.size()))
+    kill_at.push_back(static_cast<int>(stage_of_save.size()));
+  std::printf("[ measured ] saves per stage: %d %d %d %d\n", saves_per_stage[0],
+              saves_per_stage[1], saves_per_stage[2], saves_per_stage[3]);
+  ASSERT_GT(saves_per_stage[0], 0);
+  ASSERT_EQ(saves_per_stage[2], 1);  // between the two cycles
+  for (const int n : kill_at) {
+    const fs::path stem = dir / ("killed_" + std::to_string(n));
+    RunCheckpoint dying = dying_checkpoint(stem, n);
+    EXPECT_THROW(prepare_sample(params, o, {}, &dying), Killed) << n;
+    RunCheckpoint cp(stem, "inputs-1", 0.0);
+    const PreparedSample again = prepare_sample(params, o, {}, &cp);
+    EXPECT_EQ(cp.saves(), static_cast<int>(stage_of_save.size()) - n) << n;
+    EXPECT_EQ(serialize_state(again.simulation.state()), whole_bits) << "killed at save " << n;
+    EXPECT_EQ(again.void_ratio_after_consolidation, whole.void_ratio_after_consolidation) << n;
+    ASSERT_EQ(again.history.size(), whole.history.size()) << n;
+    EXPECT_EQ(again.history.back().void_ratio, whole.history.back().void_ratio) << n;
+    EXPECT_EQ(again.final_relaxation_converged, whole.final_relaxation_converged) << n;
+  }
+
+  // A sample folder with the checkpoint of a preparation that was remaking it: the sample's
+  // state file is the one an experiment reads.
+  const fs::path folder = dir / "folder";
+  save_state(whole.simulation, folder / "sample.state");
+  RunCheckpoint leftover(folder / "sample", "inputs-1", 0.0);
+  leftover.save(whole.simulation, nlohmann::json::object());
+  EXPECT_EQ(resolve_state_file(folder, "--state"), folder / "sample.state");
 }
