@@ -8,7 +8,8 @@ cmake_minimum_required(VERSION 3.25)
 set(tree "${WORK_DIR}/tree")
 set(out "${WORK_DIR}/code_fingerprint.inc")
 file(REMOVE_RECURSE "${WORK_DIR}")
-foreach(f common/log.cpp common/log.hpp common/CMakeLists.txt dem/simulation.cpp
+foreach(f common/log.cpp common/log.hpp common/CMakeLists.txt common/pipeline.cpp
+          common/pipeline.hpp dem/simulation.cpp
           constitutive/elastic.cpp calibration/envelope.cpp fem_demo/biaxial_problem.cpp
           app/main.cpp app/CMakeLists.txt app/cmd_sample.cpp app/cmd_fem.cpp
           app/report/make_report.py docs/pipeline.md tests/common/test_x.cpp README.md)
@@ -23,7 +24,8 @@ macro(fingerprint)
     message(FATAL_ERROR "CodeFingerprint.cmake failed: ${log}")
   endif()
   file(READ "${out}" fp_text)
-  foreach(m common dem constitutive calibration fem_demo app app/cmd_sample app/cmd_fem report)
+  foreach(m common pipeline dem constitutive calibration fem_demo app app/cmd_sample app/cmd_fem
+            report)
     string(REPLACE "/" "_" v "${m}")
     if(fp_text MATCHES "{\"${m}\", \"([0-9a-f]+)\", ([0-9]+)}")
       set(fp_${v} "${CMAKE_MATCH_1}")
@@ -33,7 +35,8 @@ macro(fingerprint)
     endif()
   endforeach()
 endmacro()
-set(modules common dem constitutive calibration fem_demo app app_cmd_sample app_cmd_fem report)
+set(modules common pipeline dem constitutive calibration fem_demo app app_cmd_sample app_cmd_fem
+            report)
 macro(remember)
   foreach(v IN LISTS modules)
     set(old_${v} "${fp_${v}}")
@@ -59,9 +62,10 @@ endfunction()
 fingerprint()
 remember()
 set(first_dem "${fp_dem}")
-if(NOT n_common EQUAL 3 OR NOT n_app EQUAL 2 OR NOT n_app_cmd_sample EQUAL 1 OR NOT n_report EQUAL 1)
-  message(SEND_ERROR "FAILED: file counts common ${n_common} (3), app ${n_app} (2), "
-                     "app/cmd_sample ${n_app_cmd_sample} (1), report ${n_report} (1)")
+if(NOT n_common EQUAL 3 OR NOT n_pipeline EQUAL 2 OR NOT n_app EQUAL 2 OR
+   NOT n_app_cmd_sample EQUAL 1 OR NOT n_report EQUAL 1)
+  message(SEND_ERROR "FAILED: file counts common ${n_common} (3), pipeline ${n_pipeline} (2), "
+                     "app ${n_app} (2), app/cmd_sample ${n_app_cmd_sample} (1), report ${n_report} (1)")
 endif()
 if(fp_app_cmd_sample STREQUAL fp_app_cmd_fem)
   message(SEND_ERROR "FAILED: two subcommands with different files have one fingerprint")
@@ -98,6 +102,11 @@ remember()
 file(APPEND "${tree}/common/log.hpp" "// a comment\n")
 fingerprint()
 expect_changed("common/log.hpp edited" common)
+remember()
+# The orchestrator (common/pipeline.*) is a module of its own, which no job runs.
+file(APPEND "${tree}/common/pipeline.cpp" "// a scheduling fix\n")
+fingerprint()
+expect_changed("common/pipeline.cpp edited" pipeline)
 remember()
 file(APPEND "${tree}/app/cmd_fem.cpp" "// a new option\n")
 fingerprint()
