@@ -273,11 +273,6 @@ std::string Pipeline::recorded_key(const Job& job) const {
   }
 }
 
-bool Pipeline::is_up_to_date(const Stage& stage, const Job& job) const {
-  const std::string recorded = recorded_key(job);
-  return !recorded.empty() && recorded == job_key(stage, job);
-}
-
 namespace {
 
 // The modules whose fingerprint differs between a job record's "code" and the current one,

@@ -104,8 +104,6 @@ class Pipeline {
 
   /// The current key of a job (see the file comment).
   std::string job_key(const Stage& stage, const Job& job) const;
-  /// Whether a job's recorded key equals its current key.
-  bool is_up_to_date(const Stage& stage, const Job& job) const;
 
   /// What run() would do with every job, in stage order, without running anything.
   std::vector<JobStatus> status() const;

@@ -29,12 +29,11 @@ CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program
 
   // A checkpoint of this test (saved now and then during the axial loading): continue from
   // its state with its rows and frame, bit for bit as if never stopped.
-  std::optional<RunCheckpoint::Resumed> saved;
-  if (checkpoint) saved = checkpoint->load();
+  const std::optional<nlohmann::json> saved = checkpoint ? checkpoint->resume(sim) : std::nullopt;
   double W0 = 0.0, H0 = 0.0;
   int first_row = 1;
   if (saved) {
-    const nlohmann::json& j = saved->progress;
+    const nlohmann::json& j = *saved;
     const auto& saved_rows = j.at("rows");
     first_row = j.at("next_row");
     if (j.at("columns") != nlohmann::json(cols) || first_row < 1 || first_row > rows ||
@@ -44,9 +43,6 @@ CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program
     for (const auto& r : saved_rows) table.add_row(r.get<std::vector<double>>());
     W0 = j.at("W0");
     H0 = j.at("H0");
-    const int threads = sim.threads();
-    sim = Simulation(std::move(saved->state));
-    sim.set_threads(threads);
     spdlog::info("biaxial: resuming at row {} of {} (checkpoint {})", first_row, rows,
                  checkpoint->progress_file().filename().string());
   } else {

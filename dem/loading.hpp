@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 
 #include "dem/simulation.hpp"
 
@@ -54,6 +55,8 @@ using StepObserver = std::function<void(const Simulation&)>;
 struct RelaxationClock {
   double t_start = 0.0;
   std::int64_t s_start = 0;
+  nlohmann::json to_json() const { return {{"t_start", t_start}, {"s_start", s_start}}; }
+  static RelaxationClock from_json(const nlohmann::json& j) { return {j.at("t_start"), j.at("s_start")}; }
 };
 
 /// A relaxation that can be stopped and continued (for the checkpoint of a long approach,

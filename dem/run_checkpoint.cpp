@@ -47,6 +47,15 @@ std::optional<RunCheckpoint::Resumed> RunCheckpoint::load() const {
   }
 }
 
+std::optional<nlohmann::json> RunCheckpoint::resume(Simulation& sim) const {
+  auto saved = load();
+  if (!saved) return std::nullopt;
+  const int threads = sim.threads();
+  sim = Simulation(std::move(saved->state));
+  sim.set_threads(threads);
+  return std::move(saved->progress);
+}
+
 void RunCheckpoint::save(const Simulation& sim, const nlohmann::json& progress) {
   if (!active()) return;
   const std::string bytes = serialize_state(sim.state());

@@ -55,6 +55,10 @@ class RunCheckpoint {
   /// fingerprint, or the two files do not match (each such case is logged: the run starts
   /// over).
   std::optional<Resumed> load() const;
+  /// load(), for a run that works on `sim`: if there is a checkpoint of these inputs,
+  /// replaces `sim` by its state (keeping sim's thread count, which results do not depend
+  /// on) and returns its progress; else returns nullopt and leaves `sim` alone.
+  std::optional<nlohmann::json> resume(Simulation& sim) const;
 
   /// Saves the state and `progress()` now (and restarts the interval).
   void save(const Simulation& sim, const nlohmann::json& progress);

@@ -215,13 +215,13 @@ PreparedSample prepare_sample(const DemParameters& parameters,
   int cycles_done = 0;
   double t_begin = 0.0;
   if (checkpoint) {
-    if (auto saved = checkpoint->load()) {
-      const nlohmann::json& j = saved->progress;
+    if (const auto saved = checkpoint->resume(sim)) {
+      const nlohmann::json& j = *saved;
       resume_stage = j.at("stage");
       if (resume_stage < 0 || resume_stage > 3)
         throw ComputationError(checkpoint->progress_file().string() +
                                ": not a checkpoint of a sample preparation; delete it");
-      if (j.contains("clock")) resume_clock = {j["clock"].at("t_start"), j["clock"].at("s_start")};
+      if (j.contains("clock")) resume_clock = RelaxationClock::from_json(j["clock"]);
       out.void_ratio_after_consolidation = j.at("void_ratio_after_consolidation");
       out.void_ratio_interior_after_consolidation = j.at("void_ratio_interior_after_consolidation");
       for (const auto& h : j.at("history"))
@@ -229,8 +229,6 @@ PreparedSample prepare_sample(const DemParameters& parameters,
       out.target_reached = j.at("target_reached");
       cycles_done = j.at("cycles_done");
       t_begin = j.at("t_begin");
-      sim = Simulation(std::move(saved->state));
-      sim.set_threads(o.threads);
       static const char* const kStages[] = {"consolidation under gravity",
                                             "relaxation without gravity", "densification cycles",
                                             "final relaxation"};
@@ -251,7 +249,7 @@ PreparedSample prepare_sample(const DemParameters& parameters,
                         {"target_reached", out.target_reached},
                         {"cycles_done", cycles_done},
                         {"t_begin", t_begin}};
-    if (clock) j["clock"] = {{"t_start", clock->t_start}, {"s_start", clock->s_start}};
+    if (clock) j["clock"] = clock->to_json();
     return j;
   };
   // The relaxation of `stage`, saved at its checks and continued from the checkpoint's clock

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <optional>
 
 #include "common/error.hpp"
 #include "common/log.hpp"
@@ -65,23 +64,21 @@ StairPathResult walk(const Simulation& start, const std::vector<loading::StressP
   StairPathResult res;
   res.step_Pa = step_Pa;
   res.stairs = stairs;
-  std::optional<Simulation> resumed;
+  Simulation sim = start;
+  sim.set_threads(1);  // one core per run: the campaign runs the paths in parallel
   double seconds_before = 0.0;
   if (checkpoint) {
-    if (auto saved = checkpoint->load()) {
-      res = StairPathResult::from_json(saved->progress);
+    if (const auto saved = checkpoint->resume(sim)) {
+      res = StairPathResult::from_json(*saved);
       if (res.rows.empty() || res.rows.size() > targets.size() + 1 || res.step_Pa != step_Pa)
         throw ComputationError(checkpoint->progress_file().string() +
                                ": a checkpoint of another path (" + std::to_string(res.rows.size()) +
                                " rows); delete it");
       seconds_before = res.seconds;
-      resumed.emplace(std::move(saved->state));
       spdlog::info("{}: resuming after point {} of {} (checkpoint {})", what, res.rows.size() - 1,
                    targets.size(), checkpoint->progress_file().filename().string());
     }
   }
-  Simulation sim = resumed ? std::move(*resumed) : start;
-  sim.set_threads(1);  // one core per run: the campaign runs the paths in parallel
   if (res.rows.empty()) {
     const loading::StressPoint s0 = demanded_stress_point(sim);
     res.rows.push_back({step_Pa, s0.p_Pa, s0.q_Pa, 0.0, 0.0});

@@ -157,18 +157,15 @@ LoadingRecord bring_to_stress(Simulation& sim, const loading::StressPoint& targe
   RelaxationClock resumed_clock;
   bool resuming = false;
   if (checkpoint) {
-    if (auto saved = checkpoint->load()) {
-      const nlohmann::json& j = saved->progress;
+    if (const auto saved = checkpoint->resume(sim)) {
+      const nlohmann::json& j = *saved;
       first_leg = j.at("leg");
       if (first_leg >= legs.size())
         throw ComputationError(checkpoint->progress_file().string() +
                                ": a checkpoint of another approach; delete it");
       rec = record_from_json(j.at("before"));
       resumed_leg = record_from_json(j.at("leg_record"));
-      resumed_clock = {j.at("clock").at("t_start"), j.at("clock").at("s_start")};
-      const int threads = sim.threads();
-      sim = Simulation(std::move(saved->state));
-      sim.set_threads(threads);
+      resumed_clock = RelaxationClock::from_json(j.at("clock"));
       resuming = true;
       spdlog::info("approach: resuming the relaxation of leg {} of {} ({}) after {} steps "
                    "(checkpoint {})",
@@ -193,7 +190,7 @@ LoadingRecord bring_to_stress(Simulation& sim, const loading::StressPoint& targe
           return nlohmann::json{{"leg", k},
                                 {"before", record_to_json(rec)},
                                 {"leg_record", record_to_json(leg_rec)},
-                                {"clock", {{"t_start", clock.t_start}, {"s_start", clock.s_start}}}};
+                                {"clock", clock.to_json()}};
         });
       };
     const RelaxationOutcome r = relax(sim, settings.relaxation, observer, resume);

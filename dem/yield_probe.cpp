@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 
 #include "common/conventions.hpp"
 #include "common/error.hpp"
@@ -61,23 +60,21 @@ ReloadResult run_reload(const Simulation& unloaded, const loading::YieldProbing&
   ReloadResult res;
   res.theta_deg = rad_to_deg(theta_rad);
   // A checkpoint of this reload (saved after its points): continue from it, bit for bit.
-  std::optional<Simulation> resumed;
+  Simulation sim = unloaded;
+  sim.set_threads(1);  // one core per run: the campaign runs the directions in parallel
   double seconds_before = 0.0;
   if (checkpoint) {
-    if (auto saved = checkpoint->load()) {
-      res = ReloadResult::from_json(saved->progress);
+    if (const auto saved = checkpoint->resume(sim)) {
+      res = ReloadResult::from_json(*saved);
       if (res.rows.empty() || res.rows.size() > static_cast<std::size_t>(settings.increments) + 1 ||
           res.theta_deg != rad_to_deg(theta_rad))
         throw ComputationError(checkpoint->progress_file().string() +
                                ": a checkpoint of another reload; delete it");
       seconds_before = res.seconds;
-      resumed.emplace(std::move(saved->state));
       spdlog::info("yield: reload theta = {:.1f} deg resumes after point {} of {}", res.theta_deg,
                    res.rows.size() - 1, settings.increments);
     }
   }
-  Simulation sim = resumed ? std::move(*resumed) : unloaded;
-  sim.set_threads(1);  // one core per run: the campaign runs the directions in parallel
   // The reload starts from the demanded stress of the unloaded state (not of a resumed one).
   const loading::StressPoint b = demanded_stress_point(unloaded);
   if (res.rows.empty()) res.rows.push_back({res.theta_deg, 0.0, b.p_Pa, b.q_Pa, 0.0, 0.0});
