@@ -91,6 +91,39 @@ void BM_ConvexOverlapShuffled(benchmark::State& state) {
 }
 BENCHMARK(BM_ConvexOverlapShuffled);
 
+// The DEM's two ways of evaluating the same contacts, with the bounds precomputed as the
+// step does (once per polygon): the clip (bounding circle, separating-edge hint), and the
+// evaluation from the overlap topology each contact keeps from its last step (what a DEM
+// step does for nearly every contact; the first pass finds the topologies). The ratio of the
+// two is the narrow phase's gain from the topology.
+void overlap_dem_path(benchmark::State& state, bool with_topology) {
+  const ContactSet& s = voronoi_contacts();
+  const std::size_t n = s.a.size();
+  std::vector<soilprobe::dem::PolygonBounds> ba(n), bb(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ba[k] = soilprobe::dem::polygon_bounds(s.a[k].data(), static_cast<int>(s.a[k].size()));
+    bb[k] = soilprobe::dem::polygon_bounds(s.b[k].data(), static_cast<int>(s.b[k].size()));
+  }
+  std::vector<int> hint(n, -1);
+  std::vector<soilprobe::dem::ContactTopology> topology(n);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto o = soilprobe::dem::convex_overlap(
+        s.a[k].data(), static_cast<int>(s.a[k].size()), ba[k], s.b[k].data(),
+        static_cast<int>(s.b[k].size()), bb[k], &hint[k], with_topology ? &topology[k] : nullptr);
+    benchmark::DoNotOptimize(o);
+    if (++k == n) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  std::size_t known = 0;
+  for (const auto& t : topology) known += t.known();
+  state.counters["with_topology"] = static_cast<double>(known);
+}
+void BM_ConvexOverlapClip(benchmark::State& state) { overlap_dem_path(state, false); }
+void BM_ConvexOverlapTopology(benchmark::State& state) { overlap_dem_path(state, true); }
+BENCHMARK(BM_ConvexOverlapClip);
+BENCHMARK(BM_ConvexOverlapTopology);
+
 // A miss that survives the bounding-circle test but not the bounding boxes (a typical
 // skin candidate).
 void BM_ConvexOverlapMiss(benchmark::State& state) {

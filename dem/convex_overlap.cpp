@@ -18,26 +18,31 @@ namespace {
 // non-convex, so the buffers are twice that and every write is guarded.
 constexpr int kCapacity = 2 * kMaxOverlapVertices;
 
-// A polygon whose edge k (from vertex k to vertex k+1) remembers whether it lies on the
-// boundary of a (tag 1) or of b (tag 0).
+// Edge tags: an edge of the running polygon that lies on edge k of a has tag k, one on edge
+// k of b has tag kOnB + k (so the area pass can tell a's boundary from b's, and a clipped
+// contact of two crossings tells its topology).
+constexpr unsigned char kOnB = 32;
+static_assert(kOnB >= kMaxPolygonVertices, "edge tags of a and b must not overlap");
+
+// A polygon whose edge k (from vertex k to vertex k+1) remembers the polygon edge it lies on.
 struct TaggedPolygon {
   double x[kCapacity];
   double y[kCapacity];
-  unsigned char on_a[kCapacity];
+  unsigned char edge[kCapacity];  // the tag of edge k (see kOnB)
   int n = 0;
 
   void push(double px, double py, unsigned char tag) {
     if (n < kCapacity) {
       x[n] = px;
       y[n] = py;
-      on_a[n] = tag;
+      edge[n] = tag;
       ++n;
     }
   }
   int size() const { return n; }
   double px(int k) const { return x[k]; }
   double py(int k) const { return y[k]; }
-  unsigned char tag(int k) const { return on_a[k]; }
+  unsigned char tag(int k) const { return edge[k]; }
 };
 
 // Polygon a itself as the input of the first clip (every edge a's): saves copying a into
@@ -48,7 +53,7 @@ struct PolygonA {
   int size() const { return n; }
   double px(int k) const { return v[k].x(); }
   double py(int k) const { return v[k].y(); }
-  unsigned char tag(int) const { return 1; }
+  unsigned char tag(int k) const { return static_cast<unsigned char>(k); }
 };
 
 // Sutherland–Hodgman step: keep the part of `in` left of the directed line q0 -> q0 + e
@@ -65,7 +70,7 @@ enum class ClipResult { kUnchanged, kEmpty, kClipped };
 // clip costs ~5 % of a DEM step.)
 template <class Polygon>
 [[gnu::always_inline]] inline ClipResult clip(const Polygon& in, double q0x, double q0y, double ex, double ey,
-                TaggedPolygon& out) {
+                unsigned char b_tag, TaggedPolygon& out) {
   const int n = in.size();
   double d[kCapacity];
   int outside = 0;
@@ -92,7 +97,7 @@ template <class Polygon>
       // Leaving: from the crossing the boundary of the clipped polygon runs along b's edge
       // until the point where it re-enters.
       const double t = std::clamp(ds / (ds - dk), 0.0, 1.0);
-      out.push(in.px(s) + t * (in.px(k) - in.px(s)), in.py(s) + t * (in.py(k) - in.py(s)), 0);
+      out.push(in.px(s) + t * (in.px(k) - in.px(s)), in.py(s) + t * (in.py(k) - in.py(s)), b_tag);
     }
     s = k;
   }
@@ -157,7 +162,8 @@ void check_vertex_counts(int na, int nb) {
 
 ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
                                   const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
-                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge);
+                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge,
+                                  ContactTopology* topology);
 
 }  // namespace
 
@@ -168,17 +174,39 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
                              const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                              int* separating_edge) {
-  return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge);
+  return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge,
+                             nullptr);
+}
+
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                             const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                             int* separating_edge, ContactTopology* topology) {
+  return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge,
+                             topology);
 }
 
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
                              Eigen::Vector2d* polygon, int* n_polygon) {
   check_vertex_counts(na, nb);
   return overlap_with_bounds(a, na, polygon_bounds(a, na), b, nb, polygon_bounds(b, nb), polygon,
-                             n_polygon, nullptr);
+                             n_polygon, nullptr, nullptr);
 }
 
 namespace {
+
+// Rounding noise in the coordinates is ~eps * (coordinate magnitude); the overlap is no
+// larger than the intersection of the two bounding boxes. An area below a generous multiple
+// of noise * size is a touching contact (tangency, shared vertex or edge) and carries no
+// area; an edge shorter than the noise has a meaningless tag.
+struct Rounding {
+  double size, noise;
+  [[gnu::always_inline]] Rounding(const PolygonBounds& ba, const PolygonBounds& bb)
+      : size(std::max(std::min(ba.hi_x, bb.hi_x) - std::max(ba.lo_x, bb.lo_x),
+                      std::min(ba.hi_y, bb.hi_y) - std::max(ba.lo_y, bb.lo_y))),
+        noise(8.0 * DBL_EPSILON * std::max(ba.magnitude, size)) {}  // (max |coordinate| of a's box)
+  /// Whether twice the area `twice` is that of a real overlap, not of a touching contact.
+  bool is_area(double twice) const { return 0.5 * twice > 8.0 * noise * size; }
+};
 
 // The area pass over the intersection polygon p, shared by the fast path and the full clip:
 // area, centroid, crossings and contact line, or no contact.
@@ -186,22 +214,14 @@ namespace {
                         const PolygonBounds& ba, const Eigen::Vector2d* b, int nb,
                         const PolygonBounds& bb, Eigen::Vector2d* polygon, int* n_polygon) {
   ConvexOverlap result;
-  const double alx = ba.lo_x, ahx = ba.hi_x, aly = ba.lo_y, ahy = ba.hi_y;
-  const double blx = bb.lo_x, bhx = bb.hi_x, bly = bb.lo_y, bhy = bb.hi_y;
   const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
   if (p.n < 3) {
     result.centroid = no_contact_point;
     return result;
   }
 
-  // Rounding noise in the coordinates is ~eps * (coordinate magnitude); the overlap is no
-  // larger than the intersection of the two bounding boxes. An area below a generous
-  // multiple of noise * size is a touching contact (tangency, shared vertex or edge) and
-  // carries no area; an edge shorter than the noise has a meaningless tag.
-  const double size = std::max(std::min(ahx, bhx) - std::max(alx, blx),
-                               std::min(ahy, bhy) - std::max(aly, bly));
-  const double magnitude = std::max(ba.magnitude, size);  // (max |coordinate| of a's box)
-  const double noise = 8.0 * DBL_EPSILON * magnitude;
+  const Rounding rounding(ba, bb);
+  const double size = rounding.size, noise = rounding.noise;
 
   // One pass over the edges: area and first moment (relative to vertex 0: no cancellation
   // far from the origin), the contact line C = Σ of the edges on a's boundary, and the
@@ -218,16 +238,17 @@ namespace {
     mx += c * (ux + vx);
     my += c * (uy + vy);
     const double ex = vx - ux, ey = vy - uy;
-    if (p.on_a[k]) cx += ex, cy += ey;
+    const bool on_a = p.edge[k] < kOnB;
+    if (on_a) cx += ex, cy += ey;
     if (std::abs(ex) > noise || std::abs(ey) > noise) {
-      const int tag = p.on_a[k];
+      const int tag = on_a;
       if (first_tag < 0) first_tag = tag;
       else if (tag != last_tag) ++crossings;
       last_tag = tag;
     }
   }
   if (first_tag >= 0 && first_tag != last_tag) ++crossings;
-  if (!(0.5 * twice > 8.0 * noise * size)) {
+  if (!rounding.is_area(twice)) {
     result.centroid = no_contact_point;
     return result;
   }
@@ -259,9 +280,173 @@ namespace {
   return result;
 }
 
+// Signed distance * |edge| of p from the line of edge k of the n-gon v, >= 0 inside: the
+// formula of clip(). (Inlined by force: a call per distance cost a fifth of the time.)
+[[gnu::always_inline]] inline double line_distance(const Eigen::Vector2d* v, int n,
+                                                   const Eigen::Vector2d& p, int k) {
+  const Eigen::Vector2d& q0 = v[k];
+  const Eigen::Vector2d& q1 = v[k + 1 == n ? 0 : k + 1];
+  return (q1.x() - q0.x()) * (p.y() - q0.y()) - (q1.y() - q0.y()) * (p.x() - q0.x());
+}
+
+// The overlap of a contact of two crossings from its topology t (ContactTopology), without
+// clipping; false if t does not describe the overlap of a and b (then nothing is known).
+//
+// Why the checks below prove that the polygon P = (C1, a-chain, C2, b-chain) is the
+// intersection a ∩ b. (i) The four sign conditions say that edge a_in of a and edge b_in of
+// b cross (each one's end points lie on opposite sides of the other's line), in the
+// direction that makes a enter b there, and likewise edges a_out and b_out with a leaving:
+// C1 and C2 lie on the boundaries of both polygons. (ii) Every vertex of the a-chain lies
+// inside every edge line of b, so inside b; every vertex of the b-chain inside a. So every
+// vertex of P lies in a ∩ b, and by convexity so does P, and P's boundary runs along the
+// part of a's boundary inside b and the part of b's boundary inside a: the boundary of
+// a ∩ b, walked once counter-clockwise. Hence P = a ∩ b, and in exact arithmetic only the
+// true topology passes (the boundary of a ∩ b has one decomposition into chains). (iii)
+// keeps out what only rounding would decide: crossings of collinear edges, chains of
+// rounding size, near-touching contacts (docs/dem-geometry.md).
+//
+// Cost: the eight crossing distances, (vertices of both chains) x (edges of the other
+// polygon) containment distances, two divisions and the area pass of a 3–6-gon; no
+// clipping, no buffer writes beyond the polygon itself, branches that repeat from step to
+// step (the topology of a contact rarely changes).
+[[gnu::always_inline]] inline bool overlap_from_topology(const Eigen::Vector2d* a, int na,
+                                                         const PolygonBounds& ba,
+                                                         const Eigen::Vector2d* b, int nb,
+                                                         const PolygonBounds& bb,
+                                                         const ContactTopology& t,
+                                                         ConvexOverlap* out) {
+  const int i1 = t.a_in, k1 = t.b_in, i2 = t.a_out, k2 = t.b_out;
+  if (i1 < 0 || i1 >= na || i2 < 0 || i2 >= na || k1 < 0 || k1 >= nb || k2 < 0 || k2 >= nb)
+    return false;
+  const int n_chain_a = i2 - i1 + (i2 < i1 ? na : 0);  // vertices i1 + 1 .. i2 of a
+  const int n_chain_b = k1 - k2 + (k1 < k2 ? nb : 0);  // vertices k2 + 1 .. k1 of b
+  if (n_chain_a + n_chain_b == 0) return false;        // two lines cross once: no area
+  const auto next_a = [na](int k) { return k + 1 == na ? 0 : k + 1; };
+  const auto next_b = [nb](int k) { return k + 1 == nb ? 0 : k + 1; };
+  const int i1n = next_a(i1), i2n = next_a(i2), k1n = next_b(k1), k2n = next_b(k2);
+  // (i) a's edge i1 enters b's line k1, b's edge k1 leaves a's line i1; a's edge i2 leaves
+  // b's line k2, b's edge k2 enters a's line i2.
+  const double d_in0 = line_distance(b, nb, a[i1], k1);
+  const double d_in1 = line_distance(b, nb, a[i1n], k1);
+  const double d_out0 = line_distance(b, nb, a[i2], k2);
+  const double d_out1 = line_distance(b, nb, a[i2n], k2);
+  if (!(d_in0 < 0.0 && d_in1 >= 0.0 && d_out0 >= 0.0 && d_out1 < 0.0)) return false;
+  const double e_in0 = line_distance(a, na, b[k1], i1), e_in1 = line_distance(a, na, b[k1n], i1);
+  const double e_out0 = line_distance(a, na, b[k2], i2), e_out1 = line_distance(a, na, b[k2n], i2);
+  if (!(e_in0 >= 0.0 && e_in1 < 0.0 && e_out0 < 0.0 && e_out1 >= 0.0)) return false;
+  // Two (nearly) collinear edges have no well-defined crossing: the crossing parameter is a
+  // ratio of rounding noise (the distances' noise is a few ulps of the coordinates times the
+  // edge length). Left to the clip, which has its own convention for collinear edges. The
+  // margin, 2^8 ulps, is passed by every crossing at an angle above ~1e-12 rad.
+  {
+    const double ulps = 256.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+    const auto l1 = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+      return std::abs(q.x() - p.x()) + std::abs(q.y() - p.y());
+    };
+    if (!(d_in1 - d_in0 > ulps * l1(b[k1], b[k1n]) && d_out0 - d_out1 > ulps * l1(b[k2], b[k2n]) &&
+          e_in0 - e_in1 > ulps * l1(a[i1], a[i1n]) && e_out1 - e_out0 > ulps * l1(a[i2], a[i2n])))
+      return false;
+  }
+  // (ii) the chains, and P itself: C1, a-chain, C2, b-chain.
+  double px[kMaxOverlapVertices + 2], py[kMaxOverlapVertices + 2];
+  int n = 0;
+  {
+    const double s = d_in0 / (d_in0 - d_in1);  // in (0, 1]: |d_in0 - d_in1| >= |d_in0|
+    px[n] = a[i1].x() + s * (a[i1n].x() - a[i1].x());
+    py[n++] = a[i1].y() + s * (a[i1n].y() - a[i1].y());
+  }
+  // (The containment tests take the minimum over an edge loop without branches: the loops
+  // vectorise, and the one decision per chain vertex is nearly always "inside".)
+  for (int q = 0, j = i1n; q < n_chain_a; ++q, j = next_a(j)) {
+    double d_min = line_distance(b, nb, a[j], nb - 1);
+    for (int k = 0; k + 1 < nb; ++k) d_min = std::min(d_min, line_distance(b, nb, a[j], k));
+    if (d_min < 0.0) return false;
+    px[n] = a[j].x();
+    py[n++] = a[j].y();
+  }
+  {
+    const double s = d_out0 / (d_out0 - d_out1);
+    px[n] = a[i2].x() + s * (a[i2n].x() - a[i2].x());
+    py[n++] = a[i2].y() + s * (a[i2n].y() - a[i2].y());
+  }
+  for (int q = 0, j = k2n; q < n_chain_b; ++q, j = next_b(j)) {
+    double d_min = line_distance(a, na, b[j], na - 1);
+    for (int k = 0; k + 1 < na; ++k) d_min = std::min(d_min, line_distance(a, na, b[j], k));
+    if (d_min < 0.0) return false;
+    px[n] = b[j].x();
+    py[n++] = b[j].y();
+  }
+  // The clip counts crossings over the edges longer than the noise, so a part of P whose
+  // edges are all shorter (a chain of rounding size) is one it sees without crossings, and an
+  // edge within a factor 4 of that length could be seen either way: both left to the clip.
+  // (P's edges 0 .. n_chain_a lie on a, the others on b.)
+  const Rounding rounding(ba, bb);
+  bool long_on_a = false, long_on_b = false;
+  for (int k = 0; k < n; ++k) {
+    const int kn = k + 1 == n ? 0 : k + 1;
+    const double len = std::max(std::abs(px[kn] - px[k]), std::abs(py[kn] - py[k]));
+    if (len > 0.25 * rounding.noise && len <= 4.0 * rounding.noise) return false;
+    if (len > rounding.noise) (k <= n_chain_a ? long_on_a : long_on_b) = true;
+  }
+  if (!long_on_a || !long_on_b) return false;
+  // The area pass of area_pass() without tags: area and first moment relative to C1.
+  double twice = 0.0, mx = 0.0, my = 0.0;
+  const double x0 = px[0], y0 = py[0];
+  for (int k = 1; k + 1 < n; ++k) {
+    const double ux = px[k] - x0, uy = py[k] - y0;
+    const double vx = px[k + 1] - x0, vy = py[k + 1] - y0;
+    const double c = ux * vy - uy * vx;
+    twice += c;
+    mx += c * (ux + vx);
+    my += c * (uy + vy);
+  }
+  if (!rounding.is_area(0.25 * twice)) return false;  // (nearly) touching: let the clip decide
+  const double cx = px[n_chain_a + 1] - x0, cy = py[n_chain_a + 1] - y0;  // C = C2 - C1
+  const double area = 0.5 * twice;
+  if (!(cx * cx + cy * cy > 1e-18 * area)) return false;  // no usable line: the clip's fallback
+  out->area = area;
+  out->centroid = Eigen::Vector2d(x0 + mx / (3.0 * twice), y0 + my / (3.0 * twice));
+  out->contact_line = Eigen::Vector2d(cx, cy);
+  out->n_crossings = 2;
+  out->fallback = false;
+  return true;
+}
+
+// The topology of a clipped overlap polygon p with two crossings, read off its edge tags
+// (over the edges longer than `noise`, as the area pass counts crossings): one run of a's
+// edges a_in .. a_out, one run of b's edges b_out .. b_in. False if p is not of that form.
+bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) {
+  unsigned char tags[kCapacity];
+  int m = 0;
+  for (int k = 0; k < p.n; ++k) {
+    const int k1 = k + 1 == p.n ? 0 : k + 1;
+    if (std::abs(p.x[k1] - p.x[k]) > noise || std::abs(p.y[k1] - p.y[k]) > noise)
+      tags[m++] = p.edge[k];
+  }
+  int start = -1;  // the one edge of a that follows an edge of b
+  for (int q = 0; q < m; ++q) {
+    const bool prev_on_b = tags[q == 0 ? m - 1 : q - 1] >= kOnB;
+    if (prev_on_b && tags[q] < kOnB) {
+      if (start >= 0) return false;
+      start = q;
+    }
+  }
+  if (start < 0) return false;
+  int q = 0;
+  const auto tag = [&](int r) { return tags[(start + r) % m]; };
+  ContactTopology found;
+  found.a_in = static_cast<std::int8_t>(tag(0));
+  while (q < m && tag(q) < kOnB) found.a_out = static_cast<std::int8_t>(tag(q++));
+  found.b_out = static_cast<std::int8_t>(tag(q) - kOnB);
+  while (q < m) found.b_in = static_cast<std::int8_t>(tag(q++) - kOnB);
+  *t = found;
+  return true;
+}
+
 ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
                                   const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
-                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge) {
+                                  Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge,
+                                  ContactTopology* topology) {
   if (n_polygon) *n_polygon = 0;
   const int hint = separating_edge ? *separating_edge : -1;
   if (separating_edge) *separating_edge = -1;
@@ -275,8 +460,14 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // Where a contact without area is reported: between the two vertex averages.
   const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
   if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
+    if (topology) *topology = ContactTopology{};
     result.centroid = no_contact_point;
     return result;
+  }
+  // The topology of the last call: if it still describes the overlap, nothing to clip.
+  if (topology && topology->known()) {
+    if (overlap_from_topology(a, na, ba, b, nb, bb, *topology, &result)) return result;
+    *topology = ContactTopology{};
   }
   // The hint: if every vertex of a lies outside b's edge `hint` by more than any rounding of
   // the clipping below could move a point (a margin of 2^9 ulps of the coordinates times
@@ -328,8 +519,9 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
       if (separating_edge) *separating_edge = k;
       break;
     }
-    const ClipResult r = cur_is_a ? clip(PolygonA{a, na}, q0.x(), q0.y(), ex, ey, *nxt)
-                                  : clip(*cur, q0.x(), q0.y(), ex, ey, *nxt);
+    const unsigned char b_tag = static_cast<unsigned char>(kOnB + k);
+    const ClipResult r = cur_is_a ? clip(PolygonA{a, na}, q0.x(), q0.y(), ex, ey, b_tag, *nxt)
+                                  : clip(*cur, q0.x(), q0.y(), ex, ey, b_tag, *nxt);
     if (r == ClipResult::kEmpty) {
       // Edge k separates a itself only if nothing was cut off a before it.
       if (separating_edge && cur_is_a) *separating_edge = k;
@@ -343,10 +535,23 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
     }
   }
   if (cur_is_a) {  // a lies inside b: the overlap is a
-    for (int k = 0; k < na; ++k) cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->on_a[k] = 1;
+    for (int k = 0; k < na; ++k)
+      cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->edge[k] = static_cast<unsigned char>(k);
     cur->n = na;
   }
-  return area_pass(*cur, a, na, ba, b, nb, bb, polygon, n_polygon);
+  result = area_pass(*cur, a, na, ba, b, nb, bb, polygon, n_polygon);
+  // A contact of two crossings is evaluated from its topology, as the next call will (so the
+  // result does not depend on whether the topology was known).
+  if (topology && result.n_crossings == 2 && !result.fallback) {
+    ContactTopology t;
+    ConvexOverlap from_topology;
+    if (topology_of_clip(*cur, Rounding(ba, bb).noise, &t) &&
+        overlap_from_topology(a, na, ba, b, nb, bb, t, &from_topology)) {
+      *topology = t;
+      return from_topology;
+    }
+  }
+  return result;
 }
 
 }  // namespace
@@ -359,13 +564,15 @@ ConvexOverlap convex_overlap_full_clip(const Eigen::Vector2d* a, int na, const E
   TaggedPolygon buf[2];
   TaggedPolygon* cur = &buf[0];
   TaggedPolygon* nxt = &buf[1];
-  for (int k = 0; k < na; ++k) cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->on_a[k] = 1;
+  for (int k = 0; k < na; ++k)
+    cur->x[k] = a[k].x(), cur->y[k] = a[k].y(), cur->edge[k] = static_cast<unsigned char>(k);
   cur->n = na;
   bool empty = false;
   for (int k = 0; k < nb && !empty; ++k) {
     const Eigen::Vector2d& q0 = b[k];
     const Eigen::Vector2d& q1 = b[k + 1 == nb ? 0 : k + 1];
-    const ClipResult r = clip(*cur, q0.x(), q0.y(), q1.x() - q0.x(), q1.y() - q0.y(), *nxt);
+    const ClipResult r = clip(*cur, q0.x(), q0.y(), q1.x() - q0.x(), q1.y() - q0.y(),
+                              static_cast<unsigned char>(kOnB + k), *nxt);
     if (r == ClipResult::kEmpty) empty = true;
     if (r == ClipResult::kClipped) std::swap(cur, nxt);
   }

@@ -44,8 +44,11 @@
 // The result is never NaN for finite input; the area is exact up to rounding (relative
 // error ~1e-15 of the polygon area, verified against rational arithmetic in the tests).
 //
-// Cost. Sutherland–Hodgman clipping of a against the half-planes of b's edges, with every
-// edge of the running polygon tagged by the polygon it came from: O(na * nb) with a tiny
+// Cost. In the DEM a contact is evaluated from the topology it had at the last step (see the
+// overload with ContactTopology): a check and the area of a 3–6-gon, ~1.7x faster than the
+// clip. The clip, for new contacts and changed topologies: Sutherland–Hodgman clipping of
+// a against the half-planes of b's edges, with every edge of the running polygon tagged by
+// the polygon edge it came from: O(na * nb) with a tiny
 // constant, an early exit on separation, fixed-size stack buffers, no allocation. A
 // bounding-box test rejects most non-touching candidates, and a circle around a decides
 // most of b's edges with one distance and a rounding-safe margin (only the 1–3 edges facing
@@ -56,6 +59,8 @@
 // of the DEM this is as fast as the O(na + nb) edge-chasing algorithm of O'Rourke and has
 // none of its degenerate-case logic (docs/dem-geometry.md). Thread-safe (no shared state).
 #pragma once
+
+#include <cstdint>
 
 #include <Eigen/Core>
 
@@ -82,6 +87,16 @@ struct ConvexOverlap {
 
   /// The unit normal from a into b, n = (C_y, -C_x) / |C|; (0, 0) when there is no overlap.
   Eigen::Vector2d normal() const;
+};
+
+/// The combinatorial structure of an overlap with two crossings, which a contact keeps from
+/// one step to the next: a's boundary enters b where edge `a_in` of a crosses edge `b_in` of b
+/// (the crossing C1) and leaves b where edge `a_out` of a crosses edge `b_out` of b (C2); edge
+/// k runs from vertex k to vertex k + 1. The overlap polygon is then C1, the vertices
+/// a_in + 1 .. a_out of a, C2, the vertices b_out + 1 .. b_in of b. a_in < 0: not known.
+struct ContactTopology {
+  std::int8_t a_in = -1, b_in = -1, a_out = -1, b_out = -1;
+  bool known() const { return a_in >= 0; }
 };
 
 /// What the narrow phase needs of one placed polygon besides its vertices: its bounding
@@ -129,6 +144,31 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
                              const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                              int* separating_edge = nullptr);
+
+/// The DEM's evaluation of a contact: as above, and a contact of two crossings (nearly every
+/// contact of a packing) is evaluated from its topology instead of by clipping.
+///
+/// On entry *topology is what the last call found for this pair (or unknown). If it is known
+/// and still describes the overlap, the call does not clip: it checks the topology against
+/// the polygons (the two edge pairs cross, in the right sense and not collinearly; the chain
+/// vertices of a lie inside every edge line of b and those of b inside every edge line of a:
+/// together a proof that the polygon C1, a-chain, C2, b-chain is the intersection, see
+/// docs/dem-geometry.md) and evaluates that polygon directly. Otherwise it clips as above
+/// and, if the clip finds two crossings, reads the topology off the clipped polygon's edge
+/// tags, checks it the same way and evaluates the overlap from it. On exit *topology is the
+/// checked topology, or unknown.
+///
+/// The result is computed by one function of the topology and the two polygons whichever way
+/// the topology was found, so it is the same with the topology of the last call or without
+/// one, except where a vertex of one polygon lies on the other's boundary to the last bit
+/// (there a passed-in topology can pass the check where the clip found none, and the two
+/// results agree to rounding). It differs from the clip's result in the last bits only (the
+/// crossings are interpolated on the edges of a instead of the running polygon; tested to
+/// ~1e3 ulps of the coordinates). The DEM keeps the topology with the contact's spring and in
+/// its state files, so a continued run takes the same path as an uninterrupted one.
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                             const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                             int* separating_edge, ContactTopology* topology);
 
 /// As above, and also writes the intersection polygon (counter-clockwise) to `polygon`
 /// (capacity kMaxOverlapVertices) and its vertex count to *n_polygon (0 when empty).

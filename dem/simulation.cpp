@@ -153,7 +153,7 @@ SimulationState Simulation::state() const {
     s.springs = pending_springs_;
   } else {
     for (const Slot& sl : slots_)
-      if (sl.xi != 0.0) s.springs.push_back({sl.i, sl.j, sl.xi});
+      if (sl.xi != 0.0 || sl.topology.known()) s.springs.push_back({sl.i, sl.j, sl.xi, sl.topology});
   }
   return s;
 }
@@ -429,7 +429,8 @@ void Simulation::rebuild_contacts() {
   broad_.build(positions_, bound_);
   const auto& pairs = broad_.pairs();
   std::vector<Slot> next(pairs.size());
-  // Carry the springs over by key: both lists are sorted by (i, j), so one merge pass.
+  // Carry the springs (and the overlap topologies) over by key: both lists are sorted by
+  // (i, j), so one merge pass.
   std::size_t o = 0;
   auto key_less = [](int ai, int aj, int bi, int bj) { return ai < bi || (ai == bi && aj < bj); };
   if (!pending_springs_.empty()) {
@@ -443,7 +444,7 @@ void Simulation::rebuild_contacts() {
         ++p;
       if (p < pending_springs_.size() && pending_springs_[p].i == pairs[s].i &&
           pending_springs_[p].j == pairs[s].j)
-        next[s].xi = pending_springs_[p].xi;
+        next[s].xi = pending_springs_[p].xi, next[s].topology = pending_springs_[p].topology;
     }
     pending_springs_.clear();
   } else {
@@ -452,7 +453,7 @@ void Simulation::rebuild_contacts() {
       next[s].j = pairs[s].j;
       while (o < slots_.size() && key_less(slots_[o].i, slots_[o].j, pairs[s].i, pairs[s].j)) ++o;
       if (o < slots_.size() && slots_[o].i == pairs[s].i && slots_[o].j == pairs[s].j)
-        next[s].xi = slots_[o].xi;
+        next[s].xi = slots_[o].xi, next[s].topology = slots_[o].topology;
     }
   }
   slots_.swap(next);
@@ -562,7 +563,8 @@ void Simulation::step_phases(StepFlags& flags) {
         convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
                        vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
                        &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
-                       vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &sl.separating_edge);
+                       vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &sl.separating_edge,
+                       &sl.topology);
     if (!(ov.area > 0.0)) {
       sl.xi = 0.0;
       sf = SlotForce{};

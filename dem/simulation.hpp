@@ -43,11 +43,14 @@
 
 namespace soilprobe::dem {
 
-/// One contact spring of the saved state: the pair (i < j) and its elastic tangential
-/// displacement xi [m].
+/// What a contact carries from one step to the next, as the saved state holds it: the pair
+/// (i < j), its elastic tangential displacement xi [m] (the Cundall–Strack spring) and the
+/// topology of its overlap at the last step (which the narrow phase evaluates it from, see
+/// convex_overlap; saved so that a continued run takes the same path as an uninterrupted one).
 struct ContactSpring {
   int i = 0, j = 0;
   double xi = 0.0;
+  ContactTopology topology;
 };
 
 /// Everything a Simulation is made of: what a state file stores. Loading it back into a
@@ -207,13 +210,15 @@ class Simulation {
   // largest of the step, ~3.5 pairs per particle, and the gather of phase 5 reads them in
   // adjacency order). Each slot is written by exactly one thread per step.
   // The part the pair evaluation reads and writes: the spring (the contact's history), the
-  // pair's constants and the narrow-phase hint (40 B).
+  // pair's constants and what the narrow phase remembers of the pair (40 B).
   struct Slot {
     int i = 0, j = 0;
     double xi = 0.0;           // elastic tangential displacement (the contact's history)
     PairConstants pair;        // 1/L_c and the effective mass, set when the slot is made
     int separating_edge = -1;  // narrow-phase hint: the edge of j that last separated i
+    ContactTopology topology;  // of the overlap at the last step (carried like xi)
   };
+  static_assert(sizeof(Slot) == 40, "the slot the pair loop streams through stays 40 B");
   // What the gather reads (32 B): exactly zero when the pair is not in contact, so that the
   // gather adds it unconditionally (a sum that starts at +0 is never -0, and adding +0 leaves
   // it unchanged: the same bits as skipping).

@@ -132,7 +132,10 @@ AxisControl get_axis(Reader& r, const std::string& where) {
 
 }  // namespace
 
-std::string serialize_state(const SimulationState& s) {
+std::string serialize_state(const SimulationState& s, std::uint32_t version) {
+  if (version < 1 || version > kStateFileVersion)
+    throw InputError("serialize_state: version " + std::to_string(version) + " (expected 1.." +
+                     std::to_string(kStateFileVersion) + ")");
   Writer w;
   put_parameters(w, s.parameters);
   w.put<std::uint64_t>(s.shapes.size());
@@ -164,11 +167,17 @@ std::string serialize_state(const SimulationState& s) {
     w.put<std::int32_t>(sp.i);
     w.put<std::int32_t>(sp.j);
     w.put(sp.xi);
+    if (version >= 2) {
+      w.put(sp.topology.a_in);
+      w.put(sp.topology.b_in);
+      w.put(sp.topology.a_out);
+      w.put(sp.topology.b_out);
+    }
   }
 
   Writer file;
   file.out.append(kMagic, sizeof kMagic);
-  file.put<std::uint32_t>(kStateFileVersion);
+  file.put<std::uint32_t>(version);
   file.put<std::uint64_t>(w.out.size());
   file.out += w.out;
   file.out += sha256_hex(w.out);
@@ -181,9 +190,9 @@ SimulationState deserialize_state(std::string_view bytes, const std::string& whe
     throw InputError(where + ": not a soilprobe DEM state file (bad magic or too short)");
   Reader head(bytes.substr(sizeof kMagic, 12), where);
   const auto version = head.get<std::uint32_t>();
-  if (version != kStateFileVersion)
+  if (version < 1 || version > kStateFileVersion)
     throw InputError(where + ": state file version " + std::to_string(version) +
-                     " is not supported (expected " + std::to_string(kStateFileVersion) + ")");
+                     " is not supported (expected 1.." + std::to_string(kStateFileVersion) + ")");
   const auto payload_bytes = head.get<std::uint64_t>();
   if (payload_bytes != bytes.size() - header - 64)
     throw InputError(where + ": state file is truncated or padded (header says " +
@@ -236,6 +245,16 @@ SimulationState deserialize_state(std::string_view bytes, const std::string& whe
     sp.i = r.get<std::int32_t>();
     sp.j = r.get<std::int32_t>();
     sp.xi = r.get<double>();
+    if (version >= 2) {  // (version 1 has no topologies: the contacts start without one)
+      ContactTopology& t = sp.topology;
+      t.a_in = r.get<std::int8_t>(), t.b_in = r.get<std::int8_t>();
+      t.a_out = r.get<std::int8_t>(), t.b_out = r.get<std::int8_t>();
+      for (const std::int8_t e : {t.a_in, t.b_in, t.a_out, t.b_out})
+        if (e < -1 || e >= kMaxPolygonVertices)
+          throw InputError(where + ": state file is corrupt (contact (" + std::to_string(sp.i) +
+                           ", " + std::to_string(sp.j) + ") names polygon edge " +
+                           std::to_string(e) + ")");
+    }
   }
   if (!r.done()) throw InputError(where + ": state file has trailing bytes in its payload");
   return s;

@@ -25,10 +25,14 @@
 
 namespace soilprobe::dem {
 
-inline constexpr std::uint32_t kStateFileVersion = 1;
+/// The version written. 2 (Dec 2026) added the overlap topology of every contact (four
+/// int8 after each spring's xi); version 1 files still load, their contacts without one.
+inline constexpr std::uint32_t kStateFileVersion = 2;
 
-/// The binary image of a state (header, payload and checksum).
-std::string serialize_state(const SimulationState& state);
+/// The binary image of a state (header, payload and checksum), in the current version or
+/// in an older one (1: without the overlap topologies) for codes that read only that.
+std::string serialize_state(const SimulationState& state,
+                            std::uint32_t version = kStateFileVersion);
 /// Parses a binary image; throws InputError naming `where` and the defect (bad magic,
 /// unsupported version, truncated, checksum mismatch, inconsistent sizes).
 SimulationState deserialize_state(std::string_view bytes, const std::string& where);

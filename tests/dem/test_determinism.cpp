@@ -113,6 +113,44 @@ TEST(StateFile, RoundTripIsExactAndCorruptionIsDetected) {
   }
 }
 
+// The contacts' overlap topologies are part of the state (the narrow phase evaluates a
+// contact from its topology, so a continued run must know them), and files of version 1,
+// which have none, still load: the same springs, no topologies, and the run goes on.
+TEST(StateFile, TopologiesAreSavedAndVersionOneFilesLoad) {
+  Simulation s = falling_assembly(4);
+  s.advance(2000);
+  const SimulationState state = s.state();
+  int with_topology = 0;
+  for (const ContactSpring& sp : state.springs) with_topology += sp.topology.known();
+  EXPECT_GT(with_topology, 10);
+  const SimulationState back = deserialize_state(serialize_state(state), "mem");
+  ASSERT_EQ(back.springs.size(), state.springs.size());
+  for (std::size_t k = 0; k < state.springs.size(); ++k) {
+    EXPECT_EQ(back.springs[k].topology.a_in, state.springs[k].topology.a_in);
+    EXPECT_EQ(back.springs[k].topology.b_out, state.springs[k].topology.b_out);
+  }
+  const std::string v1 = serialize_state(state, 1);
+  const SimulationState old = deserialize_state(v1, "old.state");
+  ASSERT_EQ(old.springs.size(), state.springs.size());
+  for (std::size_t k = 0; k < state.springs.size(); ++k) {
+    EXPECT_EQ(old.springs[k].xi, state.springs[k].xi);
+    EXPECT_FALSE(old.springs[k].topology.known());
+  }
+  Simulation continued(old);
+  continued.advance(200);
+  EXPECT_GT(continued.contact_count(), 10);
+  // A topology naming an edge no polygon has is a corrupt file, not a crash.
+  SimulationState bad = state;
+  bad.springs[0].topology.a_in = 99;
+  try {
+    deserialize_state(serialize_state(bad), "bad.state");
+    FAIL() << "an edge index of 99 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.state"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("edge 99"), std::string::npos) << e.what();
+  }
+}
+
 TEST(StateFile, AFailedRunLeavesTheLastGoodCheckpoint) {
   const fs::path d = temp_dir("checkpoint");
   Simulation s = falling_assembly(4);

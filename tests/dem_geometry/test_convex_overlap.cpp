@@ -2,7 +2,11 @@
 // random pairs and the degenerate configurations the DEM runs into.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <sstream>
+#include <cfloat>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "common/error.hpp"
@@ -344,30 +348,26 @@ TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) 
   EXPECT_GT(separated_by_hint, 300);  // the fast path is exercised
 }
 
-// The shortcuts of the fast path (bounding boxes, separating-edge hint, the bounding circle
-// that skips the clips by edges of b that cannot cut a) must give exactly the bits of the
-// plain Sutherland–Hodgman clip of a by every edge of b (convex_overlap_full_clip): random
-// pairs, shared-edge neighbours at rounding-size gaps, Voronoi neighbours as in the DEM,
+// The pairs the exactness and equivalence tests run through, by kind (trial % 7): random
+// pairs, neighbours across an edge at rounding-size gaps, Voronoi neighbours as in the DEM,
 // edge lines through a's farthest vertex (where the circle test is decided by rounding),
-// containment, identical polygons, shared vertices, and all of it far from the origin.
-TEST(ConvexOverlap, SkippedClipsGiveTheBitsOfTheFullClip) {
-  Random rng(20261214);
-  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
-    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
-           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
-  };
-  const auto cells = periodic_voronoi_cells(8, 8, 1.0, 5);
+// containment and identical polygons, shared vertices, translated copies (collinear
+// edges); a third of them near the origin, the others 1e3 or 1e6 away.
+struct HardPairs {
+  std::vector<std::vector<V>> cells;
   std::vector<PolygonShape> shapes;
-  std::vector<V> centres(cells.size());
-  for (std::size_t k = 0; k < cells.size(); ++k) shapes.push_back(make_polygon_shape(cells[k], &centres[k]));
-  int overlapping = 0, kinds[7] = {0, 0, 0, 0, 0, 0, 0};
-  for (int trial = 0; trial < 12000; ++trial) {
+  std::vector<V> centres;
+  HardPairs() : cells(periodic_voronoi_cells(8, 8, 1.0, 5)), centres(cells.size()) {
+    for (std::size_t k = 0; k < cells.size(); ++k) shapes.push_back(make_polygon_shape(cells[k], &centres[k]));
+  }
+  // Pair number `trial` (its kind is trial % 7) into a and b.
+  void make(Random& rng, int trial, std::vector<V>& a, std::vector<V>& b) const {
     const int kind = trial % 7;
     const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
     const V shift(offset * rng.uniform(0.5, 1.0), -offset * rng.uniform(0.5, 1.0));
     const int na = 3 + static_cast<int>(rng.below(10));
-    std::vector<V> a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
-    std::vector<V> b;
+    a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+    b.clear();
     switch (kind) {
       case 0: {  // random pair
         const int nb = 3 + static_cast<int>(rng.below(10));
@@ -432,11 +432,33 @@ TEST(ConvexOverlap, SkippedClipsGiveTheBitsOfTheFullClip) {
       default: {  // a translated copy of a (collinear edges, coincident vertices)
         const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
         const V e = a[static_cast<std::size_t>((k + 1) % na)] - a[static_cast<std::size_t>(k)];
+        const double along = rng.below(2) ? 1.0 : rng.uniform(-1.0, 1.0);  // (one shift for all)
         b = a;
-        for (auto& v : b) v += e * (rng.below(2) ? 1.0 : rng.uniform(-1.0, 1.0));
+        for (auto& v : b) v += e * along;
         break;
       }
     }
+  }
+};
+
+// The shortcuts of the fast path (bounding boxes, separating-edge hint, the bounding circle
+// that skips the clips by edges of b that cannot cut a) must give exactly the bits of the
+// plain Sutherland–Hodgman clip of a by every edge of b (convex_overlap_full_clip): random
+// pairs, shared-edge neighbours at rounding-size gaps, Voronoi neighbours as in the DEM,
+// edge lines through a's farthest vertex (where the circle test is decided by rounding),
+// containment, identical polygons, shared vertices, and all of it far from the origin.
+TEST(ConvexOverlap, SkippedClipsGiveTheBitsOfTheFullClip) {
+  Random rng(20261214);
+  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
+    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
+           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
+  };
+  const HardPairs pairs;
+  int overlapping = 0, kinds[7] = {0, 0, 0, 0, 0, 0, 0};
+  for (int trial = 0; trial < 12000; ++trial) {
+    const int kind = trial % 7;
+    std::vector<V> a, b;
+    pairs.make(rng, trial, a, b);
     const int ma = static_cast<int>(a.size()), mb = static_cast<int>(b.size());
     V full_poly[kMaxOverlapVertices], fast_poly[kMaxOverlapVertices];
     int full_n = -1, fast_n = -1;
@@ -458,4 +480,143 @@ TEST(ConvexOverlap, SkippedClipsGiveTheBitsOfTheFullClip) {
   }
   EXPECT_GT(overlapping, 5000);
   for (int k = 0; k < 7; ++k) EXPECT_GT(kinds[k], 100) << "kind " << k;
+}
+
+// A failure message: the two results, the topology and both polygons to the last digit.
+std::string describe(const std::vector<V>& a, const std::vector<V>& b, const ConvexOverlap& got,
+                     const ConvexOverlap& want, const ContactTopology& t) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "\ntopology (" << int(t.a_in) << " " << int(t.b_in) << " " << int(t.a_out) << " "
+    << int(t.b_out) << "): area " << got.area << " vs " << want.area << ", crossings "
+    << got.n_crossings << " vs " << want.n_crossings << ", fallback " << got.fallback << " vs "
+    << want.fallback << ", line " << got.contact_line.transpose() << " vs "
+    << want.contact_line.transpose() << "\na:";
+  for (const V& v : a) o << " (" << v.x() << ", " << v.y() << ")";
+  o << "\nb:";
+  for (const V& v : b) o << " (" << v.x() << ", " << v.y() << ")";
+  return o.str();
+}
+
+// The DEM's evaluation from the overlap's topology (convex_overlap with a ContactTopology),
+// on the hard pairs above:
+//  1. it agrees with the clip to rounding of the coordinates (the same crossings and
+//     fallback; area, centroid and contact line within ~1e3 ulps of the coordinates, the
+//     centroid scaled by the sliver's width) and gives the clip's bits where it finds no
+//     topology;
+//  2. the topology it returns gives the same bits again (the next step's path);
+//  3. a wrong topology is rejected by the check (a wrong one that passed would make a
+//     different polygon): the same bits as without one on random pairs; on the pairs
+//     degenerate to the last bit a passed-in topology may pass where the clip found none,
+//     and then the results agree to rounding;
+//  4. Voronoi contacts moved by small rigid motions keep their topology from step to step
+//     (the fast path is the common one) with the bits of a fresh evaluation.
+TEST(ConvexOverlap, TopologyPathAgreesWithTheClipWhateverTopologyIsPassedIn) {
+  Random rng(20261217);
+  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
+    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
+           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
+  };
+  const HardPairs pairs;
+  int with_topology[7] = {0, 0, 0, 0, 0, 0, 0}, wrong_tried = 0, differing = 0;
+  for (int trial = 0; trial < 12000; ++trial) {
+    const int kind = trial % 7;
+    std::vector<V> a, b;
+    pairs.make(rng, trial, a, b);
+    for (int swap = 0; swap < 2; ++swap) {
+      if (swap) std::swap(a, b);
+      const int ma = static_cast<int>(a.size()), mb = static_cast<int>(b.size());
+      const PolygonBounds ba = polygon_bounds(a.data(), ma), bb = polygon_bounds(b.data(), mb);
+      const ConvexOverlap full = convex_overlap_full_clip(a.data(), ma, b.data(), mb);
+      int hint = -1;
+      ContactTopology found;
+      const ConvexOverlap first = convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, &found);
+      const std::string where = "trial " + std::to_string(trial) + " kind " +
+                                std::to_string(kind) + (swap ? " swapped" : "");
+      // 1.
+      const double tol = 1e3 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+      const double size = std::max({ba.hi_x - ba.lo_x, ba.hi_y - ba.lo_y, bb.hi_x - bb.lo_x,
+                                    bb.hi_y - bb.lo_y});
+      const auto agrees_with_clip = [&](const ConvexOverlap& r) {
+        return r.n_crossings == full.n_crossings && r.fallback == full.fallback &&
+               std::abs(r.area - full.area) <= tol * size &&
+               (r.centroid - full.centroid).norm() * full.area <= tol * size * size &&
+               (r.contact_line - full.contact_line).norm() <= 4.0 * tol;
+      };
+      ASSERT_TRUE(agrees_with_clip(first)) << where << describe(a, b, first, full, found);
+      if (!found.known()) {
+        ASSERT_TRUE(same(first, full)) << where;
+      } else {
+        ++with_topology[kind];
+      }
+      // 2.
+      ContactTopology again = found;
+      hint = -1;
+      ASSERT_TRUE(same(first, convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, &again)))
+          << where;
+      ASSERT_EQ(again.known(), found.known()) << where;
+      // 3. Random topologies and the found one with one edge off by one.
+      for (int w = 0; w < 12; ++w) {
+        ContactTopology wrong = found;
+        if (w < 8 && found.known()) {
+          std::int8_t* field[4] = {&wrong.a_in, &wrong.b_in, &wrong.a_out, &wrong.b_out};
+          const int n = (w % 4) % 2 == 0 ? ma : mb;
+          *field[w % 4] = static_cast<std::int8_t>((*field[w % 4] + (w < 4 ? 1 : n - 1)) % n);
+        } else {
+          wrong.a_in = static_cast<std::int8_t>(rng.below(static_cast<unsigned>(ma)));
+          wrong.a_out = static_cast<std::int8_t>(rng.below(static_cast<unsigned>(ma)));
+          wrong.b_in = static_cast<std::int8_t>(rng.below(static_cast<unsigned>(mb)));
+          wrong.b_out = static_cast<std::int8_t>(rng.below(static_cast<unsigned>(mb)));
+        }
+        if (wrong.a_in == found.a_in && wrong.b_in == found.b_in && wrong.a_out == found.a_out &&
+            wrong.b_out == found.b_out)
+          continue;
+        ++wrong_tried;
+        hint = -1;
+        const ContactTopology tried = wrong;
+        const ConvexOverlap r = convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, &wrong);
+        // Where a vertex of one polygon lies on the other's boundary to the last bit (shared
+        // vertices, collinear edges, rounding-size gaps) the clip may find no topology while
+        // a passed-in one passes the check: the results then agree to rounding.
+        const bool generic = kind == 0;
+        if (!same(first, r)) ++differing;
+        ASSERT_TRUE(same(first, r) || (!generic && agrees_with_clip(r)))
+            << where << " wrong topology " << w << describe(a, b, r, first, tried);
+      }
+    }
+  }
+  EXPECT_GT(wrong_tried, 100000);
+  EXPECT_LT(differing, wrong_tried / 1000) << "passed-in topologies changing the bits";
+  EXPECT_GT(with_topology[0], 600);   // random pairs that cross twice (898 of 3428)
+  EXPECT_GT(with_topology[2], 2700);  // nearly every Voronoi contact (2938 of 3428 pairs)
+  // 4.
+  int steps = 0, kept = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::size_t i = rng.below(pairs.cells.size());
+    std::size_t j = rng.below(pairs.cells.size());
+    while (j == i || (pairs.centres[i] - pairs.centres[j]).norm() > 1.5) j = rng.below(pairs.cells.size());
+    const int ma = pairs.shapes[i].size(), mb = pairs.shapes[j].size();
+    std::vector<V> a(static_cast<std::size_t>(ma)), b(static_cast<std::size_t>(mb));
+    const V d = (pairs.centres[j] - pairs.centres[i]).normalized();
+    double depth = rng.uniform(0.002, 0.02), rot_a = 0.0, rot_b = 0.0;
+    ContactTopology carried;
+    for (int step = 0; step < 40; ++step) {
+      depth += rng.uniform(-1e-4, 1e-4), rot_a += rng.uniform(-1e-3, 1e-3), rot_b += rng.uniform(-1e-3, 1e-3);
+      place_vertices(pairs.shapes[i], pairs.centres[i], rot_a, a.data());
+      place_vertices(pairs.shapes[j], pairs.centres[j] - d * depth, rot_b, b.data());
+      const PolygonBounds ba = polygon_bounds(a.data(), ma), bb = polygon_bounds(b.data(), mb);
+      const ContactTopology before = carried;
+      int hint = -1;
+      const ConvexOverlap r = convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, &carried);
+      ContactTopology fresh;
+      hint = -1;
+      ASSERT_TRUE(same(r, convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, &fresh)))
+          << "motion " << trial << " step " << step;
+      if (r.area > 0.0) ++steps;
+      if (before.known() && carried.known() && before.a_in == carried.a_in &&
+          before.b_in == carried.b_in && before.a_out == carried.a_out && before.b_out == carried.b_out)
+        ++kept;
+    }
+  }
+  EXPECT_GT(kept, 0.8 * steps) << kept << " of " << steps;
 }
