@@ -43,6 +43,10 @@ void time_steps(benchmark::State& state, Simulation& sim, int threads) {
   state.counters["particle_steps_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * sim.size(), benchmark::Counter::kIsRate);
   state.counters["contacts"] = sim.contact_count();
+  // The contacts the narrow phase evaluates from their remembered topology (the fast path).
+  int with_topology = 0;
+  for (const auto& spring : sim.state().springs) with_topology += spring.topology.known();
+  state.counters["with_topology"] = with_topology;
   state.counters["particles"] = sim.size();
   state.counters["threads"] = threads;
 }
