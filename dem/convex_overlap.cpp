@@ -289,6 +289,16 @@ struct Rounding {
   return (q1.x() - q0.x()) * (p.y() - q0.y()) - (q1.y() - q0.y()) * (p.x() - q0.x());
 }
 
+// The smallest line_distance of p from the edge lines of the n-gon v: >= 0 iff p is inside v.
+// (The minimum over the edges without branches: the loop vectorises, and the one decision
+// per chain vertex below is nearly always "inside".)
+[[gnu::always_inline]] inline double inside_distance(const Eigen::Vector2d* v, int n,
+                                                     const Eigen::Vector2d& p) {
+  double d_min = line_distance(v, n, p, n - 1);
+  for (int k = 0; k + 1 < n; ++k) d_min = std::min(d_min, line_distance(v, n, p, k));
+  return d_min;
+}
+
 // The overlap of a contact of two crossings from its topology t (ContactTopology), without
 // clipping; false if t does not describe the overlap of a and b (then nothing is known).
 //
@@ -347,32 +357,26 @@ struct Rounding {
           e_in0 - e_in1 > ulps * l1(a[i1], a[i1n]) && e_out1 - e_out0 > ulps * l1(a[i2], a[i2n])))
       return false;
   }
-  // (ii) the chains, and P itself: C1, a-chain, C2, b-chain.
+  // (ii) the chains, and P itself: C1, a-chain, C2, b-chain. A crossing is interpolated on
+  // a's edge p0 -> p1 from the distances d0, d1 of opposite sign: s in (0, 1], since
+  // |d0 - d1| >= |d0| also in floating point.
   double px[kMaxOverlapVertices + 2], py[kMaxOverlapVertices + 2];
   int n = 0;
-  {
-    const double s = d_in0 / (d_in0 - d_in1);  // in (0, 1]: |d_in0 - d_in1| >= |d_in0|
-    px[n] = a[i1].x() + s * (a[i1n].x() - a[i1].x());
-    py[n++] = a[i1].y() + s * (a[i1n].y() - a[i1].y());
-  }
-  // (The containment tests take the minimum over an edge loop without branches: the loops
-  // vectorise, and the one decision per chain vertex is nearly always "inside".)
+  const auto add_crossing = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double d0,
+                                double d1) {
+    const double s = d0 / (d0 - d1);
+    px[n] = p0.x() + s * (p1.x() - p0.x());
+    py[n++] = p0.y() + s * (p1.y() - p0.y());
+  };
+  add_crossing(a[i1], a[i1n], d_in0, d_in1);
   for (int q = 0, j = i1n; q < n_chain_a; ++q, j = next_a(j)) {
-    double d_min = line_distance(b, nb, a[j], nb - 1);
-    for (int k = 0; k + 1 < nb; ++k) d_min = std::min(d_min, line_distance(b, nb, a[j], k));
-    if (d_min < 0.0) return false;
+    if (inside_distance(b, nb, a[j]) < 0.0) return false;
     px[n] = a[j].x();
     py[n++] = a[j].y();
   }
-  {
-    const double s = d_out0 / (d_out0 - d_out1);
-    px[n] = a[i2].x() + s * (a[i2n].x() - a[i2].x());
-    py[n++] = a[i2].y() + s * (a[i2n].y() - a[i2].y());
-  }
+  add_crossing(a[i2], a[i2n], d_out0, d_out1);
   for (int q = 0, j = k2n; q < n_chain_b; ++q, j = next_b(j)) {
-    double d_min = line_distance(a, na, b[j], na - 1);
-    for (int k = 0; k + 1 < na; ++k) d_min = std::min(d_min, line_distance(a, na, b[j], k));
-    if (d_min < 0.0) return false;
+    if (inside_distance(a, na, b[j]) < 0.0) return false;
     px[n] = b[j].x();
     py[n++] = b[j].y();
   }

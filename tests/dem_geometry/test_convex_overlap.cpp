@@ -52,6 +52,12 @@ reference::ExactOverlap expect_matches_exact(const std::vector<V>& a, const std:
   return ex;
 }
 
+// Two results with the same bits.
+bool same(const ConvexOverlap& x, const ConvexOverlap& y) {
+  return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
+         x.n_crossings == y.n_crossings && x.fallback == y.fallback;
+}
+
 std::vector<V> translated(const std::vector<V>& p, const V& d) {
   std::vector<V> q = p;
   for (auto& v : q) v += d;
@@ -302,10 +308,6 @@ TEST(ConvexOverlap, DegenerateConfigurationsFuzz) {
 TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) {
   Random rng(20261213);
   int separated_by_hint = 0, misses = 0;
-  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
-    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
-           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
-  };
   for (int trial = 0; trial < 3000; ++trial) {
     const int na = 3 + static_cast<int>(rng.below(8)), nb = 3 + static_cast<int>(rng.below(8));
     const V ca(rng.uniform(-1, 1), rng.uniform(-1, 1));
@@ -449,10 +451,6 @@ struct HardPairs {
 // containment, identical polygons, shared vertices, and all of it far from the origin.
 TEST(ConvexOverlap, SkippedClipsGiveTheBitsOfTheFullClip) {
   Random rng(20261214);
-  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
-    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
-           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
-  };
   const HardPairs pairs;
   int overlapping = 0, kinds[7] = {0, 0, 0, 0, 0, 0, 0};
   for (int trial = 0; trial < 12000; ++trial) {
@@ -513,10 +511,6 @@ std::string describe(const std::vector<V>& a, const std::vector<V>& b, const Con
 //     (the fast path is the common one) with the bits of a fresh evaluation.
 TEST(ConvexOverlap, TopologyPathAgreesWithTheClipWhateverTopologyIsPassedIn) {
   Random rng(20261217);
-  auto same = [](const ConvexOverlap& x, const ConvexOverlap& y) {
-    return x.area == y.area && x.centroid == y.centroid && x.contact_line == y.contact_line &&
-           x.n_crossings == y.n_crossings && x.fallback == y.fallback;
-  };
   const HardPairs pairs;
   int with_topology[7] = {0, 0, 0, 0, 0, 0, 0}, wrong_tried = 0, differing = 0;
   for (int trial = 0; trial < 12000; ++trial) {
