@@ -208,6 +208,26 @@ struct Rounding {
   bool is_area(double twice) const { return 0.5 * twice > 8.0 * noise * size; }
 };
 
+// Twice the area and the first moment of the polygon (x, y) of n vertices, relative to its
+// vertex 0 (no cancellation far from the origin); its area centroid is centroid().
+struct AreaMoments {
+  double x0, y0, twice = 0.0, mx = 0.0, my = 0.0;
+  [[gnu::always_inline]] AreaMoments(const double* x, const double* y, int n) : x0(x[0]), y0(y[0]) {
+    for (int k = 0; k < n; ++k) {
+      const int k1 = k + 1 == n ? 0 : k + 1;
+      const double ux = x[k] - x0, uy = y[k] - y0;
+      const double vx = x[k1] - x0, vy = y[k1] - y0;
+      const double c = ux * vy - uy * vx;
+      twice += c;
+      mx += c * (ux + vx);
+      my += c * (uy + vy);
+    }
+  }
+  Eigen::Vector2d centroid() const {
+    return Eigen::Vector2d(x0 + mx / (3.0 * twice), y0 + my / (3.0 * twice));
+  }
+};
+
 // The area pass over the intersection polygon p, shared by the fast path and the full clip:
 // area, centroid, crossings and contact line, or no contact.
 [[gnu::always_inline]] inline ConvexOverlap area_pass(const TaggedPolygon& p, const Eigen::Vector2d* a, int na,
@@ -223,20 +243,17 @@ struct Rounding {
   const Rounding rounding(ba, bb);
   const double size = rounding.size, noise = rounding.noise;
 
-  // One pass over the edges: area and first moment (relative to vertex 0: no cancellation
-  // far from the origin), the contact line C = Σ of the edges on a's boundary, and the
+  // Area and first moment; the contact line C = Σ of the edges on a's boundary, and the
   // crossings = tag changes between consecutive edges of non-negligible length.
-  double twice = 0.0, mx = 0.0, my = 0.0, cx = 0.0, cy = 0.0;
+  const AreaMoments moments(p.x, p.y, p.n);
+  const double twice = moments.twice;
+  double cx = 0.0, cy = 0.0;
   int crossings = 0, first_tag = -1, last_tag = -1;
   const double x0 = p.x[0], y0 = p.y[0];
   for (int k = 0; k < p.n; ++k) {
     const int k1 = k + 1 == p.n ? 0 : k + 1;
     const double ux = p.x[k] - x0, uy = p.y[k] - y0;
     const double vx = p.x[k1] - x0, vy = p.y[k1] - y0;
-    const double c = ux * vy - uy * vx;
-    twice += c;
-    mx += c * (ux + vx);
-    my += c * (uy + vy);
     const double ex = vx - ux, ey = vy - uy;
     const bool on_a = p.edge[k] < kOnB;
     if (on_a) cx += ex, cy += ey;
@@ -253,7 +270,7 @@ struct Rounding {
     return result;
   }
   result.area = 0.5 * twice;
-  result.centroid = Eigen::Vector2d(x0 + mx / (3.0 * twice), y0 + my / (3.0 * twice));
+  result.centroid = moments.centroid();
   result.n_crossings = crossings;
   if (polygon && n_polygon) {
     // The polygon without its (numerically) zero-length edges.
@@ -393,23 +410,14 @@ struct Rounding {
     if (len > rounding.noise) (k <= n_chain_a ? long_on_a : long_on_b) = true;
   }
   if (!long_on_a || !long_on_b) return false;
-  // The area pass of area_pass() without tags: area and first moment relative to C1.
-  double twice = 0.0, mx = 0.0, my = 0.0;
-  const double x0 = px[0], y0 = py[0];
-  for (int k = 1; k + 1 < n; ++k) {
-    const double ux = px[k] - x0, uy = py[k] - y0;
-    const double vx = px[k + 1] - x0, vy = py[k + 1] - y0;
-    const double c = ux * vy - uy * vx;
-    twice += c;
-    mx += c * (ux + vx);
-    my += c * (uy + vy);
-  }
-  if (!rounding.is_area(0.25 * twice)) return false;  // (nearly) touching: let the clip decide
-  const double cx = px[n_chain_a + 1] - x0, cy = py[n_chain_a + 1] - y0;  // C = C2 - C1
-  const double area = 0.5 * twice;
+  // Area and first moment relative to C1, as the area pass of the clip.
+  const AreaMoments moments(px, py, n);
+  if (!rounding.is_area(0.25 * moments.twice)) return false;  // (nearly) touching: the clip decides
+  const double cx = px[n_chain_a + 1] - px[0], cy = py[n_chain_a + 1] - py[0];  // C = C2 - C1
+  const double area = 0.5 * moments.twice;
   if (!(cx * cx + cy * cy > 1e-18 * area)) return false;  // no usable line: the clip's fallback
   out->area = area;
-  out->centroid = Eigen::Vector2d(x0 + mx / (3.0 * twice), y0 + my / (3.0 * twice));
+  out->centroid = moments.centroid();
   out->contact_line = Eigen::Vector2d(cx, cy);
   out->n_crossings = 2;
   out->fallback = false;

@@ -555,6 +555,7 @@ void Simulation::step_phases(StepFlags& flags) {
     const double reach = bound_[i] + bound_[j];
     if (d.squaredNorm() >= reach * reach) {
       sl.xi = 0.0;
+      sl.topology = ContactTopology{};  // (as convex_overlap would say: no contact, no topology)
       sf = SlotForce{};
       rec.active = false;
       continue;
