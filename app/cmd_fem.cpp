@@ -43,6 +43,10 @@ class FemCommand final : public soilprobe::cli::Command {
     o.add("newton-rtol", newton_rtol_, "Newton tolerance: |R| / force scale", 1e-16, 1e-2);
     o.add("newton-max-iterations", newton_max_, "Newton iterations before a cut-back", 1, 200);
     o.add("max-cutbacks", max_cutbacks_, "successive halvings of one increment", 0, 60);
+    o.add("limit-point-tangent", limit_point_tangent_,
+          "an increment failing after every cut-back ends the test (not an error) where "
+          "dq/deps_a fell to this fraction of the initial or ellipticity is lost; 0: an error",
+          0.0, 1.0);
     o.flag("no-line-search", no_line_search_, "take full Newton steps");
     o.add("predictor", predictor_,
           "extrapolated (the last increment, scaled; default) | tangent (a tangent solve)");
@@ -91,6 +95,7 @@ class FemCommand final : public soilprobe::cli::Command {
     opt.newton_rtol = newton_rtol_;
     opt.newton_max_iterations = newton_max_;
     opt.max_cutbacks = max_cutbacks_;
+    opt.limit_point_tangent = limit_point_tangent_;
     opt.line_search = !no_line_search_;
     opt.predictor = fem::parse_predictor(predictor_, "--predictor");
     opt.linear_solver = linear_solver_;
@@ -146,6 +151,7 @@ class FemCommand final : public soilprobe::cli::Command {
   double newton_rtol_ = 1e-10;
   int newton_max_ = 15;
   int max_cutbacks_ = 12;
+  double limit_point_tangent_ = 0.01;
   bool no_line_search_ = false;
   std::string predictor_ = "extrapolated";
   std::string linear_solver_ = "Amesos_Klu";

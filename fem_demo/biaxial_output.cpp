@@ -104,6 +104,7 @@ void write_biaxial_outputs(const std::filesystem::path& out, const BiaxialResult
                     {"assemblies", result.assemblies},
                     {"solves", result.solves},
                     {"completed", result.completed},
+                    {"ended_at_limit_point", result.ended_at_limit_point},
                     {"stop_reason", result.stop_reason},
                     {"converged_increments", stats.converged_increments},
                     {"cutbacks", stats.cutbacks},

@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -128,6 +129,7 @@ class BiaxialProblem::Impl {
   bool try_increment(double d_axial_strain, bool extrapolate, IncrementLog& log);
   void commit();
   BiaxialState measure(int newton_iterations);
+  std::string limit_point() const;
   void write_fields(int index);
 
   const constitutive::Material& material_;
@@ -256,6 +258,14 @@ void BiaxialProblem::Impl::run() {
                              " failed after " + std::to_string(opt_.max_cutbacks) +
                              " cut-backs: " + log.cutback_reason;
         result.seconds = seconds_since(t0);
+        const std::string limit = limit_point();
+        if (!limit.empty()) {
+          // The end of this test's curve, not an error: see BiaxialOptions::limit_point_tangent.
+          result.ended_at_limit_point = true;
+          result.stop_reason = limit + "; " + result.stop_reason;
+          if (rank_ == 0) spdlog::warn("fem: the test ends at a limit point: {}", result.stop_reason);
+          break;
+        }
         if (!opt_.vtu_directory.empty() && rank_ == 0) write_pvd_record(opt_.vtu_directory, snapshots_);
         throw ComputationError("fem: " + result.stop_reason);
       }
@@ -268,6 +278,7 @@ void BiaxialProblem::Impl::run() {
       step *= factor;
       easy_in_a_row = 0;
     }
+    if (result.ended_at_limit_point) break;
     // Converged: accept, measure, maybe grow the step back towards the nominal size.
     const IncrementLog& done = result.increments.back();
     last_increment_ = solution_;
@@ -291,7 +302,7 @@ void BiaxialProblem::Impl::run() {
       write_fields(converged_increments);
     if (rank_ == 0) write_pvd_record(opt_.vtu_directory, snapshots_);
   }
-  result.completed = true;
+  result.completed = !result.ended_at_limit_point;
   result.seconds = seconds_since(t0);
   if (rank_ == 0)
     spdlog::info("fem: done, {} increments ({} attempts), {:.2f} s: {} assemblies {:.2f} s, "
@@ -686,6 +697,35 @@ bool BiaxialProblem::Impl::try_increment(double d_axial_strain, bool extrapolate
     log.iterations.push_back({it, a.residual_norm, a.residual_norm / a.force_scale, alpha});
     report(log.iterations.back());
   }
+}
+
+// Whether the last converged state is at a limit point of the test (see
+// BiaxialOptions::limit_point_tangent): the description of why, or empty. Decided from the
+// converged states alone, so every MPI rank decides alike.
+std::string BiaxialProblem::Impl::limit_point() const {
+  const auto& s = result.states;
+  if (!(opt_.limit_point_tangent > 0.0) || s.size() < 3) return {};
+  const auto tangent = [&](std::size_t k) {
+    return (s[k].q - s[k - 1].q) / (s[k].axial_strain - s[k - 1].axial_strain);
+  };
+  const double first = tangent(1), last = tangent(s.size() - 1);
+  const BiaxialState& end = s.back();
+  char what[200];
+  if (end.min_acoustic_det < 0.0) {
+    std::snprintf(what, sizeof what,
+                  "loss of ellipticity at axial strain %.6f (normalised acoustic determinant "
+                  "%.3g, q = %.6g Pa)",
+                  end.axial_strain, end.min_acoustic_det, end.q);
+    return what;
+  }
+  if (first > 0.0 && last <= opt_.limit_point_tangent * first) {
+    std::snprintf(what, sizeof what,
+                  "limit point at axial strain %.6f (tangent dq/deps_a %.3g of the initial, "
+                  "q = %.6g Pa)",
+                  end.axial_strain, last / first, end.q);
+    return what;
+  }
+  return {};
 }
 
 void BiaxialProblem::Impl::commit() {

@@ -63,6 +63,13 @@ struct BiaxialOptions {
   enum class Predictor { tangent, extrapolated };
   Predictor predictor = Predictor::extrapolated;
   int max_cutbacks = 12;  ///< successive halvings of one increment before giving up
+  /// An increment that fails after max_cutbacks ends the test at a limit point (instead
+  /// of an error) when the last converged tangent dq/deps_a is at most this fraction of
+  /// the first increment's, or when the acoustic tensor has lost its positive determinant
+  /// somewhere. Near a limit load (a plateau of perfect plasticity, the peak of a
+  /// softening law) Newton on a homogeneous mesh loses convergence: the tangent stiffness
+  /// is singular or the solution bifurcates into a shear band. 0 disables the stop.
+  double limit_point_tangent = 0.01;
 
   /// "Amesos_Klu" (always there) or another Amesos direct solver Trilinos was built with
   /// (Amesos_Mumps), or "gmres-amg" (GMRES + ML multigrid, direct fallback).
@@ -126,6 +133,11 @@ struct BiaxialResult {
   double solve_seconds = 0;     ///< linear solves (factorization included)
   int assemblies = 0, solves = 0;
   bool completed = false;  ///< reached the requested axial strain
+  /// Ended early where the homogeneous continuum solution stops being unique: an increment
+  /// failed after all cut-backs at a limit point of the load (the last converged tangent
+  /// dq/deps_a at most limit_point_tangent of the first) or after the loss of ellipticity
+  /// (a negative acoustic determinant). Not an error: the curve up to there is the answer.
+  bool ended_at_limit_point = false;
   std::string stop_reason;
 };
 
@@ -141,8 +153,9 @@ class BiaxialProblem {
   BiaxialProblem& operator=(const BiaxialProblem&) = delete;
 
   /// Runs the whole loading program. Throws InputError for bad options and
-  /// ComputationError if an increment fails after max_cutbacks halvings (result() then
-  /// holds what converged, with completed = false).
+  /// ComputationError if an increment fails after max_cutbacks halvings before a limit
+  /// point (result() then holds what converged, with completed = false); at a limit point
+  /// or after the loss of ellipticity it returns with ended_at_limit_point = true.
   void run();
   const BiaxialResult& result() const;
 

@@ -364,15 +364,22 @@ def section_biaxial(run):
         if s.get("program") != "biaxial":
             continue
         src.add(path)
+        # An FE test that ended early says why (at a limit point: where the homogeneous
+        # continuum solution stops being unique, docs/fem-demo.md).
+        fem = s.get("fem") if isinstance(s.get("fem"), dict) else {}
+        ended = ""
+        if fem and not fem.get("completed", True):
+            reason = str(fem.get("stop_reason", ""))
+            ended = reason.split(";")[0] if fem.get("ended_at_limit_point") else "stopped: " + reason
         rows.append([os.path.relpath(os.path.dirname(path), run), s.get("material", "?"),
                      s.get("lateral_Pa"), s.get("friction_angle_deg"), s.get("dilatancy_angle_deg"),
-                     s.get("poisson_initial"), s.get("peak_q_over_p"), s.get("quasi_static_ok")])
+                     s.get("poisson_initial"), s.get("peak_q_over_p"), s.get("quasi_static_ok"), ended])
     if rows:
         rows.append(["paper (DEM)", "dem", "", PAPER["friction_angle_deg"][0], PAPER["dilatancy_angle_deg"][0],
-                     PAPER["poisson_initial"][0], "", ""])
+                     PAPER["poisson_initial"][0], "", "", ""])
         out += table_html(["run", "material", "lateral [Pa]", "friction angle [deg]",
                            "dilatancy angle [deg]", "initial Poisson ratio", "peak q/p",
-                           "quasi-static check passed"], rows)
+                           "quasi-static check passed", "ended early"], rows)
         out += f"<p class='ref'>Paper values: {html.escape(PAPER['friction_angle_deg'][1])}.</p>"
     return out + src.html()
 

@@ -62,6 +62,9 @@ TEST(FemCommand, WritesTheBiaxialSchemaSummaryConvergenceAndVtu) {
   EXPECT_NEAR(t.column(col::sigma_l).back(), 100e3, 1e-6);
   EXPECT_GT(t.column(col::q).back(), 0);
   EXPECT_TRUE(fs::exists(out / soilprobe::schema::kSummaryJson));
+  const auto summary = soilprobe::read_json_file(out / soilprobe::schema::kSummaryJson);
+  EXPECT_TRUE(summary.at("fem").at("completed").get<bool>());
+  EXPECT_FALSE(summary.at("fem").at("ended_at_limit_point").get<bool>());
   const auto conv = soilprobe::read_json_file(out / "convergence.json");
   EXPECT_EQ(conv.at("increments").size(), 8u);
   EXPECT_TRUE(fs::exists(out / "vtu" / "fields_0000.vtu"));

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "common/error.hpp"
@@ -215,3 +216,97 @@ TEST(Newton, PredictorNamesAreParsedAndABadOneIsAnInputError) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------
+// The end of a test at a limit point.
+
+// A law that cannot integrate past a strain path length: an update that would carry the
+// accumulated |de| beyond `limit` fails (ok = false), as a law leaving its domain does. The
+// FE test then cannot pass that strain, whatever its cut-backs.
+class FailsBeyondStrain : public soilprobe::constitutive::Material {
+ public:
+  FailsBeyondStrain(std::shared_ptr<const soilprobe::constitutive::Material> inner, double limit)
+      : inner_(std::move(inner)), limit_(limit) {}
+  std::string name() const override { return "test-fails-beyond-strain"; }
+  std::vector<soilprobe::constitutive::ParameterSpec> parameter_specs() const override {
+    return inner_->parameter_specs();
+  }
+  std::vector<double> props() const override { return inner_->props(); }
+  std::vector<std::string> state_names() const override {
+    auto names = inner_->state_names();
+    names.push_back("path_length");
+    return names;
+  }
+  void initialize_state(const soilprobe::constitutive::Vector& stress,
+                        soilprobe::constitutive::StateVector& s) const override {
+    soilprobe::constitutive::StateVector inner;
+    inner_->initialize_state(stress, inner);
+    s = soilprobe::constitutive::StateVector::Zero(inner.size() + 1);
+    s.head(inner.size()) = inner;
+  }
+  soilprobe::constitutive::UpdateResult update(const soilprobe::constitutive::Vector& de,
+                                               double dt, soilprobe::constitutive::Vector& stress,
+                                               soilprobe::constitutive::StateVector& statev,
+                                               soilprobe::constitutive::Matrix& ddsdde) const override {
+    const Eigen::Index n = statev.size() - 1;
+    const double path = statev[n] + de.norm();
+    if (path > limit_) return {false, 0.5, "test: beyond the strain path the law can integrate"};
+    soilprobe::constitutive::StateVector inner = statev.head(n);
+    const auto r = inner_->update(de, dt, stress, inner, ddsdde);
+    statev.head(n) = inner;
+    statev[n] = path;
+    return r;
+  }
+  std::unique_ptr<soilprobe::constitutive::Material> clone() const override {
+    return std::make_unique<FailsBeyondStrain>(*this);
+  }
+
+ private:
+  std::shared_ptr<const soilprobe::constitutive::Material> inner_;
+  double limit_;
+};
+
+BiaxialOptions failing_options() {
+  BiaxialOptions o = plastic_options();
+  o.max_cutbacks = 3;
+  return o;
+}
+
+TEST(LimitPoint, AFailureOnThePlateauOfPerfectPlasticityEndsTheTestThere) {
+  // J2 without hardening: in plane strain q rises to its limit load and stays there. The
+  // law gives up at a path length of 0.012 (axial strain ~0.01 of the 0.02 asked for).
+  const FailsBeyondStrain law(std::make_shared<J2Plasticity>(100e6, 0.3, 150e3, 0.0), 0.012);
+  BiaxialProblem fe(law, failing_options());
+  ASSERT_NO_THROW(fe.run());
+  const BiaxialResult& r = fe.result();
+  EXPECT_FALSE(r.completed);
+  EXPECT_TRUE(r.ended_at_limit_point);
+  EXPECT_NE(r.stop_reason.find("limit point"), std::string::npos) << r.stop_reason;
+  EXPECT_NE(r.stop_reason.find("cut-backs"), std::string::npos) << r.stop_reason;
+  const double end = r.states.back().axial_strain;
+  EXPECT_GT(end, 0.005);
+  EXPECT_LT(end, 0.015);
+  double q_max = 0;
+  for (const auto& s : r.states) q_max = std::max(q_max, s.q);
+  EXPECT_NEAR(r.states.back().q, q_max, 1e-3 * q_max) << "the test ends on the plateau";
+}
+
+TEST(LimitPoint, AFailureWhileTheSampleIsStillStiffIsAnError) {
+  // The same failure in the elastic range (a tangent equal to the initial one) is no limit
+  // point: the error of before, with what converged kept in result().
+  const FailsBeyondStrain law(std::make_shared<J2Plasticity>(100e6, 0.3, 1e9, 0.0), 0.012);
+  BiaxialProblem fe(law, failing_options());
+  EXPECT_THROW(fe.run(), soilprobe::ComputationError);
+  EXPECT_FALSE(fe.result().completed);
+  EXPECT_FALSE(fe.result().ended_at_limit_point);
+  EXPECT_GT(fe.result().states.size(), 3u);
+}
+
+TEST(LimitPoint, AZeroThresholdKeepsTheErrorAtTheLimitPointToo) {
+  const FailsBeyondStrain law(std::make_shared<J2Plasticity>(100e6, 0.3, 150e3, 0.0), 0.012);
+  BiaxialOptions o = failing_options();
+  o.limit_point_tangent = 0.0;
+  BiaxialProblem fe(law, o);
+  EXPECT_THROW(fe.run(), soilprobe::ComputationError);
+  EXPECT_FALSE(fe.result().ended_at_limit_point);
+}
