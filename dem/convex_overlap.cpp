@@ -249,7 +249,7 @@ struct AreaMoments {
   const double twice = moments.twice;
   double cx = 0.0, cy = 0.0;
   int crossings = 0, first_tag = -1, last_tag = -1;
-  const double x0 = p.x[0], y0 = p.y[0];
+  const double x0 = moments.x0, y0 = moments.y0;
   for (int k = 0; k < p.n; ++k) {
     const int k1 = k + 1 == p.n ? 0 : k + 1;
     const double ux = p.x[k] - x0, uy = p.y[k] - y0;

@@ -30,7 +30,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -710,21 +709,14 @@ std::string BiaxialProblem::Impl::limit_point() const {
   };
   const double first = tangent(1), last = tangent(s.size() - 1);
   const BiaxialState& end = s.back();
-  char what[200];
-  if (end.min_acoustic_det < 0.0) {
-    std::snprintf(what, sizeof what,
-                  "loss of ellipticity at axial strain %.6f (normalised acoustic determinant "
-                  "%.3g, q = %.6g Pa)",
-                  end.axial_strain, end.min_acoustic_det, end.q);
-    return what;
-  }
-  if (first > 0.0 && last <= opt_.limit_point_tangent * first) {
-    std::snprintf(what, sizeof what,
-                  "limit point at axial strain %.6f (tangent dq/deps_a %.3g of the initial, "
-                  "q = %.6g Pa)",
-                  end.axial_strain, last / first, end.q);
-    return what;
-  }
+  if (end.min_acoustic_det < 0.0)
+    return fmt::format("loss of ellipticity at axial strain {:.6f} (normalised acoustic "
+                       "determinant {:.3g}, q = {:.6g} Pa)",
+                       end.axial_strain, end.min_acoustic_det, end.q);
+  if (first > 0.0 && last <= opt_.limit_point_tangent * first)
+    return fmt::format("limit point at axial strain {:.6f} (tangent dq/deps_a {:.3g} of the "
+                       "initial, q = {:.6g} Pa)",
+                       end.axial_strain, last / first, end.q);
   return {};
 }
 

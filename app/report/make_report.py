@@ -370,7 +370,7 @@ def section_biaxial(run):
         ended = ""
         if fem and not fem.get("completed", True):
             reason = str(fem.get("stop_reason", ""))
-            ended = reason.split(";")[0] if fem.get("ended_at_limit_point") else "stopped: " + reason
+            ended = reason if fem.get("ended_at_limit_point") else "stopped: " + reason
         rows.append([os.path.relpath(os.path.dirname(path), run), s.get("material", "?"),
                      s.get("lateral_Pa"), s.get("friction_angle_deg"), s.get("dilatancy_angle_deg"),
                      s.get("poisson_initial"), s.get("peak_q_over_p"), s.get("quasi_static_ok"), ended])

@@ -18,6 +18,7 @@ namespace {
 using soilprobe::fem::BiaxialOptions;
 using soilprobe::fem::BiaxialProblem;
 using soilprobe::fem::BiaxialResult;
+using soilprobe::fem::testing::FailsBeyondStrain;
 using soilprobe::fem::testing::J2Plasticity;
 
 // Convergence orders from the residual history: triples of successive relative residuals
@@ -215,56 +216,8 @@ TEST(Newton, PredictorNamesAreParsedAndABadOneIsAnInputError) {
   }
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------
 // The end of a test at a limit point.
-
-// A law that cannot integrate past a strain path length: an update that would carry the
-// accumulated |de| beyond `limit` fails (ok = false), as a law leaving its domain does. The
-// FE test then cannot pass that strain, whatever its cut-backs.
-class FailsBeyondStrain : public soilprobe::constitutive::Material {
- public:
-  FailsBeyondStrain(std::shared_ptr<const soilprobe::constitutive::Material> inner, double limit)
-      : inner_(std::move(inner)), limit_(limit) {}
-  std::string name() const override { return "test-fails-beyond-strain"; }
-  std::vector<soilprobe::constitutive::ParameterSpec> parameter_specs() const override {
-    return inner_->parameter_specs();
-  }
-  std::vector<double> props() const override { return inner_->props(); }
-  std::vector<std::string> state_names() const override {
-    auto names = inner_->state_names();
-    names.push_back("path_length");
-    return names;
-  }
-  void initialize_state(const soilprobe::constitutive::Vector& stress,
-                        soilprobe::constitutive::StateVector& s) const override {
-    soilprobe::constitutive::StateVector inner;
-    inner_->initialize_state(stress, inner);
-    s = soilprobe::constitutive::StateVector::Zero(inner.size() + 1);
-    s.head(inner.size()) = inner;
-  }
-  soilprobe::constitutive::UpdateResult update(const soilprobe::constitutive::Vector& de,
-                                               double dt, soilprobe::constitutive::Vector& stress,
-                                               soilprobe::constitutive::StateVector& statev,
-                                               soilprobe::constitutive::Matrix& ddsdde) const override {
-    const Eigen::Index n = statev.size() - 1;
-    const double path = statev[n] + de.norm();
-    if (path > limit_) return {false, 0.5, "test: beyond the strain path the law can integrate"};
-    soilprobe::constitutive::StateVector inner = statev.head(n);
-    const auto r = inner_->update(de, dt, stress, inner, ddsdde);
-    statev.head(n) = inner;
-    statev[n] = path;
-    return r;
-  }
-  std::unique_ptr<soilprobe::constitutive::Material> clone() const override {
-    return std::make_unique<FailsBeyondStrain>(*this);
-  }
-
- private:
-  std::shared_ptr<const soilprobe::constitutive::Material> inner_;
-  double limit_;
-};
 
 BiaxialOptions failing_options() {
   BiaxialOptions o = plastic_options();
@@ -310,3 +263,5 @@ TEST(LimitPoint, AZeroThresholdKeepsTheErrorAtTheLimitPointToo) {
   EXPECT_THROW(fe.run(), soilprobe::ComputationError);
   EXPECT_FALSE(fe.result().ended_at_limit_point);
 }
+
+}  // namespace

@@ -3,12 +3,17 @@
 //  * J2Plasticity: von Mises with linear isotropic hardening, radial return and the
 //    consistent (algorithmic) tangent of Simo & Hughes, Box 3.2 - with it a global Newton
 //    method must converge quadratically.
-// Both in plane strain, NTENS = 4 (11, 22, 33, 12; engineering shear), computed in Mandel
+//  * FailsBeyondStrain: wraps one of them and fails (ok = false) past a strain path length.
+// The first two in plane strain, NTENS = 4 (11, 22, 33, 12; engineering shear), computed in Mandel
 // form and converted with the factors of common/conventions.hpp.
 #pragma once
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "common/conventions.hpp"
 #include "constitutive/material.hpp"
@@ -115,6 +120,49 @@ class J2Plasticity : public constitutive::Material {
  private:
   double E_, nu_, sy_, H_;
   bool elastic_tangent_;
+};
+
+// A law that cannot integrate past a strain path length: an update that would carry the
+// accumulated |de| beyond `limit` fails (ok = false), as a law leaving its domain does. The
+// FE test then cannot pass that strain, whatever its cut-backs.
+class FailsBeyondStrain : public constitutive::Material {
+ public:
+  FailsBeyondStrain(std::shared_ptr<const constitutive::Material> inner, double limit)
+      : inner_(std::move(inner)), limit_(limit) {}
+  std::string name() const override { return "test-fails-beyond-strain"; }
+  std::vector<constitutive::ParameterSpec> parameter_specs() const override {
+    return inner_->parameter_specs();
+  }
+  std::vector<double> props() const override { return inner_->props(); }
+  std::vector<std::string> state_names() const override {
+    auto names = inner_->state_names();
+    names.push_back("path_length");
+    return names;
+  }
+  void initialize_state(const Vector& stress, StateVector& s) const override {
+    StateVector inner;
+    inner_->initialize_state(stress, inner);
+    s = StateVector::Zero(inner.size() + 1);
+    s.head(inner.size()) = inner;
+  }
+  UpdateResult update(const Vector& de, double dt, Vector& stress, StateVector& statev,
+                      Matrix& ddsdde) const override {
+    const Eigen::Index n = statev.size() - 1;
+    const double path = statev[n] + de.norm();
+    if (path > limit_) return {false, 0.5, "test: beyond the strain path the law can integrate"};
+    StateVector inner = statev.head(n);
+    const auto r = inner_->update(de, dt, stress, inner, ddsdde);
+    statev.head(n) = inner;
+    statev[n] = path;
+    return r;
+  }
+  std::unique_ptr<constitutive::Material> clone() const override {
+    return std::make_unique<FailsBeyondStrain>(*this);
+  }
+
+ private:
+  std::shared_ptr<const constitutive::Material> inner_;
+  double limit_;
 };
 
 }  // namespace soilprobe::fem::testing
