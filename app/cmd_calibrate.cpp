@@ -7,13 +7,19 @@
 //   --envelope a.csv,b.csv,...     several states: also h(p, q) (>= 5 states with p, q known)
 //   --biaxial b1.csv,b2.csv,...    failure line from the peaks (>= 3 lateral pressures)
 //   --laws drucker-prager,...      global law fits to the envelopes and biaxial curves
+//                                  (side by side on --threads threads)
 //   --stairs stairs.csv            superposition: Delta eps extrapolated to zero step
 //   --yield yield.csv              sharp-yield detection per reload direction
 // Everything lands in DIR/params.json; the fit tables beside it as CSV.
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "calibration/envelope_fit.hpp"
 #include "calibration/law_calibration.hpp"
@@ -131,6 +137,7 @@ class CalibrateCommand final : public cli::Command {
     o.add("probe-increments", probe_increments_, "law fits: point-driver increments per probe", 1, 100000);
     o.add("biaxial-increments", biaxial_increments_, "law fits: point-driver increments of a biaxial test", 2, 1000000);
     o.add("approach-increments", approach_increments_, "law fits: point-driver increments to reach a probe state", 1, 100000);
+    o.add("threads", threads_, "law fits side by side on this many threads (0: one per core; a umat: law is fitted alone)", 0, 1024);
   }
 
   int run(const cli::CommandContext& ctx) override {
@@ -226,34 +233,91 @@ class CalibrateCommand final : public cli::Command {
     }
 
     // ---------------------------------------------------------------- laws
+    // The fits of different laws share nothing (each drives its own law objects; the UMAT
+    // cache and NLopt's random state are per thread), so the built-in laws are fitted side by
+    // side on --threads threads and their results written in --laws order: the same files as
+    // one after the other. A user's UMAT (umat:LIB.so) may keep state between calls (Fortran
+    // SAVE, COMMON blocks), so it is fitted alone, after the built-in laws.
+    struct LawTask {
+      std::string law, tag;
+      constitutive::MaterialInfo info;
+      LawCalibrationOptions options;
+      bool user_umat = false;
+      std::optional<LawFit> fit;
+      std::exception_ptr error;
+    };
+    std::vector<LawTask> tasks;
     for (const auto& law : split_list(laws_)) {
-      const bool user_umat = law.rfind("umat:", 0) == 0;
-      const constitutive::MaterialInfo info =
-          user_umat ? umat_law(law, umat_props_) : constitutive::find_material(law);
+      LawTask task;
+      task.law = law;
+      task.user_umat = law.rfind("umat:", 0) == 0;
+      task.info = task.user_umat ? umat_law(law, umat_props_) : constitutive::find_material(law);
       // A file name for the fit table: a UMAT's law name holds a path.
-      const std::string tag = user_umat ? "umat_" + info.cmname_prefix : law;
-      LawCalibrationOptions o;
+      task.tag = task.user_umat ? "umat_" + task.info.cmname_prefix : law;
+      LawCalibrationOptions& o = task.options;
       o.fit = split_list(fit_);
       o.global_evaluations = global_evaluations_;
       o.probe_increments = probe_increments_;
       o.biaxial_increments = biaxial_increments_;
       o.approach_increments = approach_increments_;
-      if (!start_.empty()) o.start = constitutive::parse_props(info, start_);
+      if (!start_.empty()) o.start = constitutive::parse_props(task.info, start_);
       if (envelopes.empty() && biaxial.empty())
         throw InputError("--laws " + law + ": no data; expected --envelope with a known state "
                          "(--p/--q or provenance) and/or --biaxial");
-      Progress progress("calibrate " + law, 1000.0);
-      o.progress = [&progress](int n) { progress.update(std::min(999.0, static_cast<double>(n))); };
-      const LawFit fit = calibrate_law(info, {envelopes, biaxial}, o);
+      tasks.push_back(std::move(task));
+    }
+    if (!tasks.empty()) {
+      // One progress line for all laws: the sum of their evaluations (the display counts
+      // 1000 per law, as many as a fit rarely exceeds).
+      Progress progress(tasks.size() == 1 ? "calibrate " + tasks.front().law
+                                          : "calibrate " + std::to_string(tasks.size()) + " laws",
+                        1000.0 * static_cast<double>(tasks.size()));
+      std::mutex progress_mutex;
+      std::vector<int> evaluations(tasks.size(), 0);
+      const auto fit_task = [&](std::size_t k) {
+        LawTask& task = tasks[k];
+        task.options.progress = [&, k](int n) {
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          evaluations[k] = std::min(999, n);
+          double sum = 0.0;
+          for (int e : evaluations) sum += e;
+          progress.update(sum);
+        };
+        try {
+          task.fit = calibrate_law(task.info, {envelopes, biaxial}, task.options);
+        } catch (...) {
+          task.error = std::current_exception();
+        }
+      };
+      std::vector<std::size_t> shared, alone;
+      for (std::size_t k = 0; k < tasks.size(); ++k) (tasks[k].user_umat ? alone : shared).push_back(k);
+      const std::size_t n_threads = std::min<std::size_t>(
+          shared.size(), threads_ > 0 ? static_cast<std::size_t>(threads_)
+                                      : std::max(1u, std::thread::hardware_concurrency()));
+      std::atomic<std::size_t> next{0};
+      const auto worker = [&]() {
+        for (std::size_t i = next++; i < shared.size(); i = next++) fit_task(shared[i]);
+      };
+      std::vector<std::thread> pool;
+      for (std::size_t t = 1; t < n_threads; ++t) pool.emplace_back(worker);
+      worker();
+      for (auto& t : pool) t.join();
+      for (std::size_t k : alone) fit_task(k);
       progress.finish();
-      spdlog::info("{}: {} evaluations in {:.1f} s", law, fit.evaluations, fit.seconds);
-      if (!fit.model.fit.covariance_ok)
-        spdlog::warn("{}: no standard errors or confidence intervals: {} (fewer fitted "
-                     "parameters, --fit, or more kinds of data would determine them)",
-                     law, fit.model.fit.covariance_message);
-      params.add_model(law, fit.model);
-      fit.table.write(ctx.out / ("law_" + tag + "_fit.csv"), prov);
-      law_groups_[law] = fit.groups_json();
+      // In --laws order; a failed fit ends the command after the tables of the fits before
+      // it are written (params.json is not: it would lack a law the user asked for).
+      for (LawTask& task : tasks) {
+        if (task.error) std::rethrow_exception(task.error);
+        const LawFit& fit = *task.fit;
+        spdlog::info("{}: {} evaluations in {:.1f} s", task.law, fit.evaluations, fit.seconds);
+        if (!fit.model.fit.covariance_ok)
+          spdlog::warn("{}: no standard errors or confidence intervals: {} (fewer fitted "
+                       "parameters, --fit, or more kinds of data would determine them)",
+                       task.law, fit.model.fit.covariance_message);
+        params.add_model(task.law, fit.model);
+        fit.table.write(ctx.out / ("law_" + task.tag + "_fit.csv"), prov);
+        law_groups_[task.law] = fit.groups_json();
+      }
     }
     if (!law_groups_.empty()) params.add_section("law_fit_groups", law_groups_);
 
@@ -301,7 +365,7 @@ class CalibrateCommand final : public cli::Command {
   std::string envelope_, biaxial_, laws_, fit_, start_, stairs_, yield_, umat_props_;
   double p_ = 0.0, q_ = 0.0, tolerance_ = 0.0, p0_ = 1e6;
   int min_directions_ = 8, global_evaluations_ = 150, probe_increments_ = 2, biaxial_increments_ = 80,
-      approach_increments_ = 20;
+      approach_increments_ = 20, threads_ = 0;
   nlohmann::json law_groups_ = nlohmann::json::object();
 };
 

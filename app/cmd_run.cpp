@@ -320,7 +320,9 @@ class RunCommand final : public soilprobe::cli::Command {
       for (unsigned long seed : seeds)
         for (std::size_t k = 0; k < probe_p_.size(); ++k)
           envelopes.push_back(in_sample(seed, probe_folder(k) + "/envelope.csv"));
-      std::vector<std::string> a{"calibrate", "--envelope", join(envelopes), "--laws", join(laws_)};
+      // (The calibration is alone in its stage: its law fits use every worker.)
+      std::vector<std::string> a{"calibrate", "--envelope", join(envelopes), "--laws", join(laws_),
+                                 "--threads", std::to_string(workers_)};
       // --quick: a short global search of the law fits.
       if (quick_) append(a, {"--global-evaluations", "30"});
       if (dem_biaxial) {
@@ -331,7 +333,7 @@ class RunCommand final : public soilprobe::cli::Command {
       }
       if (dem_stairs) a.insert(a.end(), {"--stairs", in_sample(seeds.front(), "dem/stairs/stairs.csv")});
       if (dem_yield) a.insert(a.end(), {"--yield", in_sample(seeds.front(), "dem/yield/yield.csv")});
-      add({"calibrate", {job("calibration", a, "calibration", quick_ ? 20.0 : 25.0)},
+      add({"calibrate", {job("calibration", a, "calibration", quick_ ? 20.0 : 25.0 / std::min(workers_, 2))},
            deps({"dem"})});
     }
     const bool calibrated = has_stage("calibrate");
@@ -368,8 +370,12 @@ class RunCommand final : public soilprobe::cli::Command {
         if (quick_)
           for (auto& x : std::vector<std::string>{"--nx", "4", "--ny", "8", "--steps", "40", "--no-vtu"})
             a.push_back(x);
+        // (cost: the 8 x 16 mesh of the default run, 18 Dec 2026: Drucker–Prager 8 s, ep2z
+        // and Wu–Bauer 13 s, von Wolffersdorff 35 s, whose start first keeps the stage at
+        // its longest job instead of ~48 s)
+        const double fe_cost = law == "drucker-prager" ? 8.0 : law == "von-wolffersdorff" ? 35.0 : 13.0;
         s.jobs.push_back(job("FE " + law + " lateral=" + kpa_label(p), a,
-                             "fem/" + law_folder(law) + "/" + kpa_label(p), quick_ ? 5.0 : 13.0));
+                             "fem/" + law_folder(law) + "/" + kpa_label(p), quick_ ? 5.0 : fe_cost));
       }
       add(std::move(s));
     }

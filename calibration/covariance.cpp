@@ -8,6 +8,7 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 #include "common/error.hpp"
@@ -149,14 +150,36 @@ FitSummary summarize_fit(const std::string& model, ceres::Problem& problem, doub
   // Ceres reports a rank-deficient J^T J itself, through glog at ERROR level on stderr
   // ("Error: Covariance matrix is near rank deficient ..."), which in a calibration log
   // reads like a failure. The outcome is ours to report (covariance_message below), so
-  // glog is quiet during Compute unless the log level is debug. (The calibration runs on
-  // one thread, so saving and restoring the flag is safe.)
+  // glog is quiet during Compute unless the log level is debug. glog's level is one global
+  // flag and fits of several laws run side by side (`calibrate --threads`), so it is quiet
+  // while any fit computes a covariance and restored when the last one is done.
   struct QuietGlog {
-    int saved = FLAGS_minloglevel;
-    QuietGlog() {
-      if (!spdlog::should_log(spdlog::level::debug)) FLAGS_minloglevel = google::GLOG_FATAL;
+    static std::mutex& mutex() {
+      static std::mutex m;
+      return m;
     }
-    ~QuietGlog() { FLAGS_minloglevel = saved; }
+    static int& holders() {
+      static int n = 0;
+      return n;
+    }
+    static int& saved() {
+      static int level = 0;
+      return level;
+    }
+    bool quiet = !spdlog::should_log(spdlog::level::debug);
+    QuietGlog() {
+      if (!quiet) return;
+      const std::lock_guard<std::mutex> lock(mutex());
+      if (holders()++ == 0) {
+        saved() = FLAGS_minloglevel;
+        FLAGS_minloglevel = google::GLOG_FATAL;
+      }
+    }
+    ~QuietGlog() {
+      if (!quiet) return;
+      const std::lock_guard<std::mutex> lock(mutex());
+      if (--holders() == 0) FLAGS_minloglevel = saved();
+    }
   };
   ceres::Covariance::Options copt;
   copt.algorithm_type = ceres::DENSE_SVD;

@@ -316,6 +316,23 @@ struct AreaMoments {
   return d_min;
 }
 
+// |q - p| in the 1-norm. (A function inlined by force: GCC left the lambda it replaces out
+// of line, four calls per contact.)
+[[gnu::always_inline]] inline double l1_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+  return std::abs(q.x() - p.x()) + std::abs(q.y() - p.y());
+}
+
+// Appends the crossing of a's edge p0 -> p1 with a line, from the line distances d0, d1 of
+// its end points (opposite signs), to the polygon (px, py) of n vertices. (A function, not a
+// lambda, so that it can be inlined by force: GCC left the lambda out of line, a call per
+// crossing and ~5 % of a DEM step.)
+[[gnu::always_inline]] inline void add_crossing(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                                                double d0, double d1, double* px, double* py, int& n) {
+  const double s = d0 / (d0 - d1);
+  px[n] = p0.x() + s * (p1.x() - p0.x());
+  py[n++] = p0.y() + s * (p1.y() - p0.y());
+}
+
 // The overlap of a contact of two crossings from its topology t (ContactTopology), without
 // clipping; false if t does not describe the overlap of a and b (then nothing is known).
 //
@@ -367,11 +384,8 @@ struct AreaMoments {
   // margin, 2^8 ulps, is passed by every crossing at an angle above ~1e-12 rad.
   {
     const double ulps = 256.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
-    const auto l1 = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
-      return std::abs(q.x() - p.x()) + std::abs(q.y() - p.y());
-    };
-    if (!(d_in1 - d_in0 > ulps * l1(b[k1], b[k1n]) && d_out0 - d_out1 > ulps * l1(b[k2], b[k2n]) &&
-          e_in0 - e_in1 > ulps * l1(a[i1], a[i1n]) && e_out1 - e_out0 > ulps * l1(a[i2], a[i2n])))
+    if (!(d_in1 - d_in0 > ulps * l1_distance(b[k1], b[k1n]) && d_out0 - d_out1 > ulps * l1_distance(b[k2], b[k2n]) &&
+          e_in0 - e_in1 > ulps * l1_distance(a[i1], a[i1n]) && e_out1 - e_out0 > ulps * l1_distance(a[i2], a[i2n])))
       return false;
   }
   // (ii) the chains, and P itself: C1, a-chain, C2, b-chain. A crossing is interpolated on
@@ -379,19 +393,13 @@ struct AreaMoments {
   // |d0 - d1| >= |d0| also in floating point.
   double px[kMaxOverlapVertices + 2], py[kMaxOverlapVertices + 2];
   int n = 0;
-  const auto add_crossing = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double d0,
-                                double d1) {
-    const double s = d0 / (d0 - d1);
-    px[n] = p0.x() + s * (p1.x() - p0.x());
-    py[n++] = p0.y() + s * (p1.y() - p0.y());
-  };
-  add_crossing(a[i1], a[i1n], d_in0, d_in1);
+  add_crossing(a[i1], a[i1n], d_in0, d_in1, px, py, n);
   for (int q = 0, j = i1n; q < n_chain_a; ++q, j = next_a(j)) {
     if (inside_distance(b, nb, a[j]) < 0.0) return false;
     px[n] = a[j].x();
     py[n++] = a[j].y();
   }
-  add_crossing(a[i2], a[i2n], d_out0, d_out1);
+  add_crossing(a[i2], a[i2n], d_out0, d_out1, px, py, n);
   for (int q = 0, j = k2n; q < n_chain_b; ++q, j = next_b(j)) {
     if (inside_distance(a, na, b[j]) < 0.0) return false;
     px[n] = b[j].x();

@@ -148,6 +148,44 @@ TEST(CalibrateCommand, ACalibratedLawDropsIntoTheRegistry) {
   EXPECT_TRUE(fs::exists(dir / "out" / "law_drucker-prager_fit.csv"));
 }
 
+// Law fits run side by side on --threads threads: the same params.json models and fit
+// tables as one after the other. (Without the global stage, whose trials have a wall-clock
+// budget, so that a loaded test machine cannot change a start.)
+TEST(CalibrateCommand, LawsFittedOnTwoThreadsGiveTheResultsOfOne) {
+  const fs::path dir = temp_dir("threads");
+  const fs::path env = write_envelope(dir, "drucker-prager", 160e3, 100e3, 12);
+  const auto m = constitutive::make_material("drucker-prager", "");
+  loading::BiaxialCompression b;
+  b.lateral_Pa = 160e3;
+  b.axial_strain = 0.02;
+  b.increments = 40;
+  constitutive::drive_biaxial(*m, b).write(dir / "biaxial.csv", Provenance{});
+  // (Two laws that fit this data in about a second; ep2z takes minutes on it without the
+  // global stage.)
+  const std::string laws = "drucker-prager,wu-bauer";
+  for (const char* threads : {"1", "2"}) {
+    const Result r = run("calibrate --envelope " + env.string() + " --biaxial " + (dir / "biaxial.csv").string() +
+                         " --laws " + laws + " --global-evaluations 0 --probe-increments 4 --biaxial-increments 40"
+                         " --approach-increments 20 --threads " + threads + " --out " +
+                         (dir / (std::string("out") + threads)).string());
+    ASSERT_EQ(r.code, 0) << r.output;
+  }
+  const auto one = read_json_file(dir / "out1" / "params.json");
+  const auto two = read_json_file(dir / "out2" / "params.json");
+  ASSERT_EQ(one["models"].size(), 2u);
+  EXPECT_EQ(one["models"], two["models"]);
+  EXPECT_EQ(one["law_fit_groups"], two["law_fit_groups"]);
+  for (const char* law : {"drucker-prager", "wu-bauer"}) {
+    const std::string file = std::string("law_") + law + "_fit.csv";
+    const CsvTable a = CsvTable::read(dir / "out1" / file), c = CsvTable::read(dir / "out2" / file);
+    ASSERT_EQ(a.rows(), c.rows()) << file;
+    ASSERT_GT(a.rows(), 0u) << file;
+    for (std::size_t r = 0; r < a.rows(); ++r)
+      for (std::size_t col = 0; col < a.columns().size(); ++col)
+        ASSERT_EQ(a.at(r, col), c.at(r, col)) << file << " row " << r << " column " << col;
+  }
+}
+
 TEST(CalibrateCommand, AMissingFileIsNamed) {
   const fs::path dir = temp_dir("missing");
   const Result r = run("calibrate --envelope /no/such/envelope.csv --out " + dir.string());
