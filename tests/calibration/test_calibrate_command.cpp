@@ -58,6 +58,19 @@ fs::path write_envelope(const fs::path& dir, const std::string& material, double
   return f;
 }
 
+// Data of the default Drucker–Prager law: a 12-direction envelope at (160, 100) kPa and a
+// biaxial test at 160 kPa to 2 % (dir/biaxial.csv). Returns the envelope's path.
+fs::path write_drucker_prager_data(const fs::path& dir) {
+  const fs::path env = write_envelope(dir, "drucker-prager", 160e3, 100e3, 12);
+  const auto m = constitutive::make_material("drucker-prager", "");
+  loading::BiaxialCompression b;
+  b.lateral_Pa = 160e3;
+  b.axial_strain = 0.02;
+  b.increments = 40;
+  constitutive::drive_biaxial(*m, b).write(dir / "biaxial.csv", Provenance{});
+  return env;
+}
+
 calibration::Envelope envelope_of(const std::string& material, double p, double q) {
   const auto m = constitutive::make_material(material, "");
   loading::ProbeEnvelope prog;
@@ -120,13 +133,7 @@ TEST(CalibrateCommand, WritesParamsJsonWithTheLocalFit) {
 
 TEST(CalibrateCommand, ACalibratedLawDropsIntoTheRegistry) {
   const fs::path dir = temp_dir("law");
-  const fs::path env = write_envelope(dir, "drucker-prager", 160e3, 100e3, 12);
-  const auto m = constitutive::make_material("drucker-prager", "");
-  loading::BiaxialCompression b;
-  b.lateral_Pa = 160e3;
-  b.axial_strain = 0.02;
-  b.increments = 40;
-  constitutive::drive_biaxial(*m, b).write(dir / "biaxial.csv", Provenance{});
+  const fs::path env = write_drucker_prager_data(dir);
   const Result r = run("calibrate --envelope " + env.string() + " --biaxial " +
                        (dir / "biaxial.csv").string() +
                        " --laws drucker-prager --fit E,nu,H,phi,psi --start E=80e6,nu=0.2,H=2e6,phi=0.5,psi=0.15"
@@ -153,13 +160,7 @@ TEST(CalibrateCommand, ACalibratedLawDropsIntoTheRegistry) {
 // budget, so that a loaded test machine cannot change a start.)
 TEST(CalibrateCommand, LawsFittedOnTwoThreadsGiveTheResultsOfOne) {
   const fs::path dir = temp_dir("threads");
-  const fs::path env = write_envelope(dir, "drucker-prager", 160e3, 100e3, 12);
-  const auto m = constitutive::make_material("drucker-prager", "");
-  loading::BiaxialCompression b;
-  b.lateral_Pa = 160e3;
-  b.axial_strain = 0.02;
-  b.increments = 40;
-  constitutive::drive_biaxial(*m, b).write(dir / "biaxial.csv", Provenance{});
+  const fs::path env = write_drucker_prager_data(dir);
   // (Two laws that fit this data in about a second; ep2z takes minutes on it without the
   // global stage.)
   const std::string laws = "drucker-prager,wu-bauer";
