@@ -304,10 +304,15 @@ class CalibrateCommand final : public cli::Command {
       for (auto& t : pool) t.join();
       for (std::size_t k : alone) fit_task(k);
       progress.finish();
-      // In --laws order; a failed fit ends the command after the tables of the fits before
-      // it are written (params.json is not: it would lack a law the user asked for).
+      // In --laws order. A failed fit ends the command with the first failure (by --laws
+      // order) after the tables of every fit that succeeded are written; params.json is not
+      // (it would lack a law the user asked for).
+      std::exception_ptr first_error;
       for (LawTask& task : tasks) {
-        if (task.error) std::rethrow_exception(task.error);
+        if (task.error) {
+          if (!first_error) first_error = task.error;
+          continue;
+        }
         const LawFit& fit = *task.fit;
         spdlog::info("{}: {} evaluations in {:.1f} s", task.law, fit.evaluations, fit.seconds);
         if (!fit.model.fit.covariance_ok)
@@ -318,6 +323,7 @@ class CalibrateCommand final : public cli::Command {
         fit.table.write(ctx.out / ("law_" + task.tag + "_fit.csv"), prov);
         law_groups_[task.law] = fit.groups_json();
       }
+      if (first_error) std::rethrow_exception(first_error);
     }
     if (!law_groups_.empty()) params.add_section("law_fit_groups", law_groups_);
 

@@ -187,6 +187,21 @@ TEST(CalibrateCommand, LawsFittedOnTwoThreadsGiveTheResultsOfOne) {
   }
 }
 
+// A law that cannot be fitted (von Wolffersdorff's default PROPS cannot be driven through
+// this Drucker–Prager data) ends the command with its name and a non-zero exit, but the law
+// fitted beside it keeps its table; params.json is not written.
+TEST(CalibrateCommand, AFailedLawIsNamedAndTheOthersAreKept) {
+  const fs::path dir = temp_dir("failed_law");
+  const fs::path env = write_drucker_prager_data(dir);
+  const Result r = run("calibrate --envelope " + env.string() + " --biaxial " + (dir / "biaxial.csv").string() +
+                       " --laws von-wolffersdorff,drucker-prager --global-evaluations 0 --probe-increments 4"
+                       " --biaxial-increments 40 --threads 2 --out " + (dir / "out").string());
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("von-wolffersdorff"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "law_drucker-prager_fit.csv")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}
+
 TEST(CalibrateCommand, AMissingFileIsNamed) {
   const fs::path dir = temp_dir("missing");
   const Result r = run("calibrate --envelope /no/such/envelope.csv --out " + dir.string());
