@@ -11,7 +11,6 @@
 //   --stairs stairs.csv            superposition: Delta eps extrapolated to zero step
 //   --yield yield.csv              sharp-yield detection per reload direction
 // Everything lands in DIR/params.json; the fit tables beside it as CSV.
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -32,6 +31,7 @@
 #include "common/conventions.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "common/parallel_tasks.hpp"
 #include "common/progress.hpp"
 #include "common/response_schema.hpp"
 #include "constitutive/material_registry.hpp"
@@ -291,17 +291,9 @@ class CalibrateCommand final : public cli::Command {
       };
       std::vector<std::size_t> shared, alone;
       for (std::size_t k = 0; k < tasks.size(); ++k) (tasks[k].user_umat ? alone : shared).push_back(k);
-      const std::size_t n_threads = std::min<std::size_t>(
-          shared.size(), threads_ > 0 ? static_cast<std::size_t>(threads_)
-                                      : std::max(1u, std::thread::hardware_concurrency()));
-      std::atomic<std::size_t> next{0};
-      const auto worker = [&]() {
-        for (std::size_t i = next++; i < shared.size(); i = next++) fit_task(shared[i]);
-      };
-      std::vector<std::thread> pool;
-      for (std::size_t t = 1; t < n_threads; ++t) pool.emplace_back(worker);
-      worker();
-      for (auto& t : pool) t.join();
+      const int threads = threads_ > 0 ? threads_ : static_cast<int>(std::thread::hardware_concurrency());
+      // (fit_task catches its law's failure, so every law is fitted.)
+      run_in_parallel(shared.size(), threads, [&](std::size_t i) { fit_task(shared[i]); });
       for (std::size_t k : alone) fit_task(k);
       progress.finish();
       // In --laws order. A failed fit ends the command with the first failure (by --laws

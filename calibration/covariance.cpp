@@ -154,31 +154,30 @@ FitSummary summarize_fit(const std::string& model, ceres::Problem& problem, doub
   // flag and fits of several laws run side by side (`calibrate --threads`), so it is quiet
   // while any fit computes a covariance and restored when the last one is done.
   struct QuietGlog {
-    static std::mutex& mutex() {
-      static std::mutex m;
-      return m;
-    }
-    static int& holders() {
-      static int n = 0;
-      return n;
-    }
-    static int& saved() {
-      static int level = 0;
-      return level;
+    struct Shared {
+      std::mutex mutex;
+      int holders = 0;  // fits computing a covariance now
+      int saved = 0;    // glog's level before the first of them
+    };
+    static Shared& shared() {
+      static Shared s;
+      return s;
     }
     bool quiet = !spdlog::should_log(spdlog::level::debug);
     QuietGlog() {
       if (!quiet) return;
-      const std::lock_guard<std::mutex> lock(mutex());
-      if (holders()++ == 0) {
-        saved() = FLAGS_minloglevel;
+      Shared& s = shared();
+      const std::lock_guard<std::mutex> lock(s.mutex);
+      if (s.holders++ == 0) {
+        s.saved = FLAGS_minloglevel;
         FLAGS_minloglevel = google::GLOG_FATAL;
       }
     }
     ~QuietGlog() {
       if (!quiet) return;
-      const std::lock_guard<std::mutex> lock(mutex());
-      if (--holders() == 0) FLAGS_minloglevel = saved();
+      Shared& s = shared();
+      const std::lock_guard<std::mutex> lock(s.mutex);
+      if (--s.holders == 0) FLAGS_minloglevel = s.saved;
     }
   };
   ceres::Covariance::Options copt;

@@ -18,6 +18,7 @@ add_library(soilprobe_common
   cli.cpp
   loading_program.cpp
   log.cpp
+  parallel_tasks.cpp
   pipeline.cpp
   progress.cpp
   provenance.cpp

@@ -1,11 +1,10 @@
 #include "dem/campaign.hpp"
 
-#include <exception>
 #include <mutex>
-#include <thread>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/parallel_tasks.hpp"
 
 namespace soilprobe::dem {
 
@@ -76,42 +75,18 @@ std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<Campa
   const std::size_t limit =
       o.max_new_runs < 0 ? todo.size() : std::min(todo.size(), static_cast<std::size_t>(o.max_new_runs));
 
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::mutex mutex;  // guards first_error, results, progress, rep.computed
-  std::exception_ptr first_error;
+  std::mutex mutex;  // guards results, progress, rep.computed
   int done = rep.reused;
-  auto worker = [&] {
-    for (;;) {
-      if (failed.load()) return;
-      const std::size_t t = next.fetch_add(1);
-      if (t >= limit) return;
-      const std::size_t k = todo[t];
-      try {
-        nlohmann::json result = runs[k].compute();
-        store(runs[k].key, result);
-        std::lock_guard<std::mutex> lock(mutex);
-        results[k] = std::move(result);
-        ++rep.computed;
-        ++done;
-        if (o.progress) o.progress(done, static_cast<int>(n));
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!first_error) first_error = std::current_exception();
-        failed = true;
-        return;
-      }
-    }
-  };
-  const int nthreads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(o.workers), limit));
-  if (nthreads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < nthreads; ++w) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-  }
-  if (first_error) std::rethrow_exception(first_error);
+  run_in_parallel(limit, o.workers, [&](std::size_t t) {
+    const std::size_t k = todo[t];
+    nlohmann::json result = runs[k].compute();
+    store(runs[k].key, result);
+    const std::lock_guard<std::mutex> lock(mutex);
+    results[k] = std::move(result);
+    ++rep.computed;
+    ++done;
+    if (o.progress) o.progress(done, static_cast<int>(n));
+  });
   if (o.gather) {
     std::vector<std::string> keys;
     for (const CampaignRun& r : runs) keys.push_back(r.key);

@@ -1,5 +1,6 @@
 soilprobe_add_test(test_common LABEL common
   SOURCES test_conventions.cpp test_result_files.cpp test_config.cpp test_command_line.cpp test_pipeline.cpp
+          test_parallel_tasks.cpp
   LIBS soilprobe_code_fingerprint)
 # The command-line tests run the real executable.
 add_dependencies(test_common soilprobe)
