@@ -7,6 +7,8 @@
 // takes minutes to prepare, too long for a benchmark's setup).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -37,7 +39,12 @@ const Simulation& dense_packing(int n) {
 // The timed loop: one DEM step per iteration on `threads` threads, with the counters.
 void time_steps(benchmark::State& state, Simulation& sim, int threads) {
   sim.set_threads(threads);
+  const std::int64_t certified_before = sim.certified_evaluations();
   for (auto _ : state) sim.step();
+  // Per step: the contacts whose topology check a certificate shortened.
+  state.counters["certified"] =
+      static_cast<double>(sim.certified_evaluations() - certified_before) /
+      static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
   state.counters["steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["particle_steps_per_s"] = benchmark::Counter(
@@ -58,6 +65,15 @@ void BM_DemStep(benchmark::State& state) {
   time_steps(state, sim, threads);
 }
 
+// The same without topology certificates (every remembered topology checked in full): what
+// the certificates save, measured in one binary.
+void BM_DemStepNoCertificates(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Simulation sim = dense_packing(n);
+  sim.set_topology_certificates(false);
+  time_steps(state, sim, 1);
+}
+
 void BM_DemStepSample(benchmark::State& state, const std::filesystem::path& path) {
   static std::unique_ptr<Simulation> loaded;
   if (!loaded) {
@@ -70,6 +86,7 @@ void BM_DemStepSample(benchmark::State& state, const std::filesystem::path& path
   }
   Simulation sim = *loaded;
   const int threads = static_cast<int>(state.range(0));
+  sim.set_topology_certificates(state.range(1) != 0);
   time_steps(state, sim, threads);
 }
 
@@ -77,9 +94,10 @@ const bool sample_benchmark_registered = [] {
   const char* path = std::getenv("SOILPROBE_BENCH_SAMPLE");
   if (path == nullptr || *path == '\0') return false;
   benchmark::RegisterBenchmark("BM_DemStepSample", BM_DemStepSample, std::filesystem::path(path))
-      ->Arg(1)
-      ->Arg(2)
-      ->ArgName("threads")
+      ->Args({1, 1})
+      ->Args({2, 1})
+      ->Args({1, 0})
+      ->ArgNames({"threads", "certificates"})
       ->Unit(benchmark::kMicrosecond)
       ->UseRealTime();
   return true;
@@ -90,5 +108,11 @@ const bool sample_benchmark_registered = [] {
 BENCHMARK(BM_DemStep)
     ->ArgsProduct({{400, 1600, 6400, 25600}, {1, 2}})
     ->ArgNames({"N", "threads"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_DemStepNoCertificates)
+    ->Arg(400)
+    ->Arg(6400)
+    ->ArgName("N")
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();

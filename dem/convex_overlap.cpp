@@ -163,7 +163,7 @@ void check_vertex_counts(int na, int nb) {
 ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
                                   const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
                                   Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge,
-                                  ContactTopology* topology);
+                                  ContactTopology* topology, TopologyCertificate* certificate);
 
 }  // namespace
 
@@ -175,21 +175,29 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBoun
                              const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                              int* separating_edge) {
   return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge,
-                             nullptr);
+                             nullptr, nullptr);
 }
 
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
                              const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                              int* separating_edge, ContactTopology* topology) {
   return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge,
-                             topology);
+                             topology, nullptr);
+}
+
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                             const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                             int* separating_edge, ContactTopology* topology,
+                             TopologyCertificate* certificate) {
+  return overlap_with_bounds(a, na, bounds_a, b, nb, bounds_b, nullptr, nullptr, separating_edge,
+                             topology, certificate);
 }
 
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
                              Eigen::Vector2d* polygon, int* n_polygon) {
   check_vertex_counts(na, nb);
   return overlap_with_bounds(a, na, polygon_bounds(a, na), b, nb, polygon_bounds(b, nb), polygon,
-                             n_polygon, nullptr, nullptr);
+                             n_polygon, nullptr, nullptr, nullptr);
 }
 
 namespace {
@@ -208,13 +216,27 @@ struct Rounding {
   bool is_area(double twice) const { return 0.5 * twice > 8.0 * noise * size; }
 };
 
+// k + 1, or 0 where that is n: the vertex after k of an n-gon, without a branch. (The wrap is
+// taken once per loop over a polygon, at a place that differs from contact to contact, which
+// the branch predictor cannot learn over the thousands of contacts of a step.)
+[[gnu::always_inline]] inline int next_index(int k, int n) {
+  const int k1 = k + 1;
+  return k1 & -static_cast<int>(k1 != n);
+}
+
 // Twice the area and the first moment of the polygon (x, y) of n vertices, relative to its
 // vertex 0 (no cancellation far from the origin); its area centroid is centroid().
+//
+// The triangle fan from vertex 0: the edges at vertex 0 (k = 0 and k = n - 1) give terms
+// u x v with u = 0 or v = 0, a zero of either sign, which leave every sum as it is (the sums
+// start at +0 and are never -0: a sum of doubles is -0 only if every term is), so the loop
+// runs over k = 1 .. n - 2 only, with the same bits; for the triangles of most contacts of a
+// packing that is one term instead of three.
 struct AreaMoments {
   double x0, y0, twice = 0.0, mx = 0.0, my = 0.0;
   [[gnu::always_inline]] AreaMoments(const double* x, const double* y, int n) : x0(x[0]), y0(y[0]) {
-    for (int k = 0; k < n; ++k) {
-      const int k1 = k + 1 == n ? 0 : k + 1;
+    for (int k = 1; k + 1 < n; ++k) {
+      const int k1 = k + 1;
       const double ux = x[k] - x0, uy = y[k] - y0;
       const double vx = x[k1] - x0, vy = y[k1] - y0;
       const double c = ux * vy - uy * vx;
@@ -302,7 +324,7 @@ struct AreaMoments {
 [[gnu::always_inline]] inline double line_distance(const Eigen::Vector2d* v, int n,
                                                    const Eigen::Vector2d& p, int k) {
   const Eigen::Vector2d& q0 = v[k];
-  const Eigen::Vector2d& q1 = v[k + 1 == n ? 0 : k + 1];
+  const Eigen::Vector2d& q1 = v[next_index(k, n)];
   return (q1.x() - q0.x()) * (p.y() - q0.y()) - (q1.y() - q0.y()) * (p.x() - q0.x());
 }
 
@@ -320,6 +342,51 @@ struct AreaMoments {
 // of line, four calls per contact.)
 [[gnu::always_inline]] inline double l1_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
   return std::abs(q.x() - p.x()) + std::abs(q.y() - p.y());
+}
+
+// The certificate of a topology that passed the full check (TopologyCertificate): the
+// relative motion up to which every comparison the trusted check skips keeps its outcome.
+//
+// Each skipped comparison is of an orientation value F = e x r, e = q1 - q0 an edge of one
+// polygon and r = p - q0 for a vertex p of the other, with 0 (the crossing signs and the
+// chain containment; `slack` is the least |F| found, on the right side) or with a threshold
+// (the collinearity margins: G = F0 - F1, two values of the same edge, against
+// T = 2^8 ulps(M) |e|_1; `margin` is the lesser G, `edge_l1` the larger |e|_1). With a's
+// translation taken out (F is translation invariant), a motion moves a's vertices by da and
+// b's by db, da + db <= D; then |Δe| <= 2D, |Δr| <= D and
+//     |ΔF| <= |Δe| |r| + |e| |Δr| + |Δe| |Δr| <= D (L + 2 Rr + 2 D),
+// where L >= |e| (an edge is no longer than the diameter 2R of its polygon's vertex circle)
+// and Rr >= |r| (p and q0 lie within R_a and R_b of the two vertex averages). One computed F
+// differs from the exact one by at most 4u |e| |r| (two differences, two products, one
+// difference; u the unit roundoff), here eps with every length grown by the largest motion
+// allowed (`cap`). So a comparison with 0 keeps its outcome while D S < slack - 2 eps,
+// S = L + 2 Rr + 8 cap, and a margin while 2 D S < G (1 - 2u) - 4 eps - T_max, T_max the
+// threshold at twice today's magnitude M (the certificate ends when M doubles). The motion
+// the caller measures is that of the exact rigid placement; the placed (rounded) vertices
+// differ from it by up to ~16u (|x| + 2R) each, at either time, so that much is taken off.
+// Every bound is rounded outwards by factors far above the rounding of its own arithmetic.
+void certify(const PolygonBounds& ba, const PolygonBounds& bb, double slack, double margin,
+             double edge_l1, TopologyCertificate* certificate) {
+  constexpr double u = 0.5 * DBL_EPSILON;
+  const double magnitude = std::max(ba.magnitude, bb.magnitude);
+  const double ra = ba.r * (1.0 + 0x1p-30) + 64.0 * u * (magnitude + ba.r);
+  const double rb = bb.r * (1.0 + 0x1p-30) + 64.0 * u * (magnitude + bb.r);
+  const double cap = 0x1p-10 * std::min(ra, rb);
+  const double length = 2.0 * std::max(ra, rb);
+  const double reach = (ra + rb + std::abs(ba.cx - bb.cx) + std::abs(ba.cy - bb.cy)) * (1.0 + 0x1p-30);
+  const double sensitivity = length + 2.0 * reach + 8.0 * cap;
+  const double eps = 8.0 * u * (length + 4.0 * cap) * (reach + 4.0 * cap);
+  const double threshold = 1024.0 * u * magnitude * (edge_l1 + 4.0 * cap) * (1.0 + 8.0 * u);
+  const double by_sign = (slack - 2.0 * eps) / sensitivity;
+  const double by_margin = (margin * (1.0 - 2.0 * u) - 4.0 * eps - threshold * (1.0 + 2.0 * u)) /
+                           (2.0 * sensitivity);
+  const double placement = 512.0 * u * (2.0 * magnitude + ra + rb);
+  certificate->allowed_motion =
+      by_sign > 0.0 && by_margin > 0.0  // (false also for NaN)
+          ? std::min({cap, by_sign, by_margin}) * (1.0 - 0x1p-20) - placement  // < 0: none
+          : -1.0;
+  certificate->magnitude = magnitude;
+  certificate->renewed = true;
 }
 
 // Appends the crossing of a's edge p0 -> p1 with a line, from the line distances d0, d1 of
@@ -353,20 +420,26 @@ struct AreaMoments {
 // polygon) containment distances, two divisions and the area pass of a 3–6-gon; no
 // clipping, no buffer writes beyond the polygon itself, branches that repeat from step to
 // step (the topology of a contact rarely changes).
+//
+// kTrusted: a TopologyCertificate vouches for the comparisons of e_*, their collinearity
+// margins and the chain containment (they would pass), which are then not made. Otherwise,
+// if `certificate` is given and every check passes, a new certificate is written to it.
+template <bool kTrusted>
 [[gnu::always_inline]] inline bool overlap_from_topology(const Eigen::Vector2d* a, int na,
                                                          const PolygonBounds& ba,
                                                          const Eigen::Vector2d* b, int nb,
                                                          const PolygonBounds& bb,
                                                          const ContactTopology& t,
-                                                         ConvexOverlap* out) {
+                                                         ConvexOverlap* out,
+                                                         TopologyCertificate* certificate) {
   const int i1 = t.a_in, k1 = t.b_in, i2 = t.a_out, k2 = t.b_out;
   if (i1 < 0 || i1 >= na || i2 < 0 || i2 >= na || k1 < 0 || k1 >= nb || k2 < 0 || k2 >= nb)
     return false;
   const int n_chain_a = i2 - i1 + (i2 < i1 ? na : 0);  // vertices i1 + 1 .. i2 of a
   const int n_chain_b = k1 - k2 + (k1 < k2 ? nb : 0);  // vertices k2 + 1 .. k1 of b
   if (n_chain_a + n_chain_b == 0) return false;        // two lines cross once: no area
-  const auto next_a = [na](int k) { return k + 1 == na ? 0 : k + 1; };
-  const auto next_b = [nb](int k) { return k + 1 == nb ? 0 : k + 1; };
+  const auto next_a = [na](int k) { return next_index(k, na); };
+  const auto next_b = [nb](int k) { return next_index(k, nb); };
   const int i1n = next_a(i1), i2n = next_a(i2), k1n = next_b(k1), k2n = next_b(k2);
   // (i) a's edge i1 enters b's line k1, b's edge k1 leaves a's line i1; a's edge i2 leaves
   // b's line k2, b's edge k2 enters a's line i2.
@@ -375,17 +448,22 @@ struct AreaMoments {
   const double d_out0 = line_distance(b, nb, a[i2], k2);
   const double d_out1 = line_distance(b, nb, a[i2n], k2);
   if (!(d_in0 < 0.0 && d_in1 >= 0.0 && d_out0 >= 0.0 && d_out1 < 0.0)) return false;
-  const double e_in0 = line_distance(a, na, b[k1], i1), e_in1 = line_distance(a, na, b[k1n], i1);
-  const double e_out0 = line_distance(a, na, b[k2], i2), e_out1 = line_distance(a, na, b[k2n], i2);
-  if (!(e_in0 >= 0.0 && e_in1 < 0.0 && e_out0 < 0.0 && e_out1 >= 0.0)) return false;
   // Two (nearly) collinear edges have no well-defined crossing: the crossing parameter is a
   // ratio of rounding noise (the distances' noise is a few ulps of the coordinates times the
   // edge length). Left to the clip, which has its own convention for collinear edges. The
   // margin, 2^8 ulps, is passed by every crossing at an angle above ~1e-12 rad.
-  {
-    const double ulps = 256.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
-    if (!(d_in1 - d_in0 > ulps * l1_distance(b[k1], b[k1n]) && d_out0 - d_out1 > ulps * l1_distance(b[k2], b[k2n]) &&
-          e_in0 - e_in1 > ulps * l1_distance(a[i1], a[i1n]) && e_out1 - e_out0 > ulps * l1_distance(a[i2], a[i2n])))
+  const double ulps = 256.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+  if (!(d_in1 - d_in0 > ulps * l1_distance(b[k1], b[k1n]) &&
+        d_out0 - d_out1 > ulps * l1_distance(b[k2], b[k2n])))
+    return false;
+  // The same for b's edges against a's lines (not made when a certificate vouches for them).
+  double e_in0 = 0.0, e_in1 = 0.0, e_out0 = 0.0, e_out1 = 0.0;
+  if constexpr (!kTrusted) {
+    e_in0 = line_distance(a, na, b[k1], i1), e_in1 = line_distance(a, na, b[k1n], i1);
+    e_out0 = line_distance(a, na, b[k2], i2), e_out1 = line_distance(a, na, b[k2n], i2);
+    if (!(e_in0 >= 0.0 && e_in1 < 0.0 && e_out0 < 0.0 && e_out1 >= 0.0)) return false;
+    if (!(e_in0 - e_in1 > ulps * l1_distance(a[i1], a[i1n]) &&
+          e_out1 - e_out0 > ulps * l1_distance(a[i2], a[i2n])))
       return false;
   }
   // (ii) the chains, and P itself: C1, a-chain, C2, b-chain. A crossing is interpolated on
@@ -393,15 +471,24 @@ struct AreaMoments {
   // |d0 - d1| >= |d0| also in floating point.
   double px[kMaxOverlapVertices + 2], py[kMaxOverlapVertices + 2];
   int n = 0;
+  double inside_min = std::numeric_limits<double>::infinity();  // the chains' least depth
   add_crossing(a[i1], a[i1n], d_in0, d_in1, px, py, n);
   for (int q = 0, j = i1n; q < n_chain_a; ++q, j = next_a(j)) {
-    if (inside_distance(b, nb, a[j]) < 0.0) return false;
+    if constexpr (!kTrusted) {
+      const double depth = inside_distance(b, nb, a[j]);
+      if (depth < 0.0) return false;
+      inside_min = std::min(inside_min, depth);
+    }
     px[n] = a[j].x();
     py[n++] = a[j].y();
   }
   add_crossing(a[i2], a[i2n], d_out0, d_out1, px, py, n);
   for (int q = 0, j = k2n; q < n_chain_b; ++q, j = next_b(j)) {
-    if (inside_distance(a, na, b[j]) < 0.0) return false;
+    if constexpr (!kTrusted) {
+      const double depth = inside_distance(a, na, b[j]);
+      if (depth < 0.0) return false;
+      inside_min = std::min(inside_min, depth);
+    }
     px[n] = b[j].x();
     py[n++] = b[j].y();
   }
@@ -410,14 +497,17 @@ struct AreaMoments {
   // edge within a factor 4 of that length could be seen either way: both left to the clip.
   // (P's edges 0 .. n_chain_a lie on a, the others on b.)
   const Rounding rounding(ba, bb);
-  bool long_on_a = false, long_on_b = false;
+  // (Flags combined without branches: which edge is long differs from contact to contact.)
+  bool ambiguous = false, long_on_a = false, long_on_b = false;
   for (int k = 0; k < n; ++k) {
-    const int kn = k + 1 == n ? 0 : k + 1;
+    const int kn = next_index(k, n);
     const double len = std::max(std::abs(px[kn] - px[k]), std::abs(py[kn] - py[k]));
-    if (len > 0.25 * rounding.noise && len <= 4.0 * rounding.noise) return false;
-    if (len > rounding.noise) (k <= n_chain_a ? long_on_a : long_on_b) = true;
+    ambiguous |= (len > 0.25 * rounding.noise) & (len <= 4.0 * rounding.noise);
+    const bool is_long = len > rounding.noise, on_a = k <= n_chain_a;
+    long_on_a |= is_long & on_a;
+    long_on_b |= is_long & !on_a;
   }
-  if (!long_on_a || !long_on_b) return false;
+  if (ambiguous | !long_on_a | !long_on_b) return false;
   // Area and first moment relative to C1, as the area pass of the clip.
   const AreaMoments moments(px, py, n);
   if (!rounding.is_area(0.25 * moments.twice)) return false;  // (nearly) touching: the clip decides
@@ -429,6 +519,12 @@ struct AreaMoments {
   out->contact_line = Eigen::Vector2d(cx, cy);
   out->n_crossings = 2;
   out->fallback = false;
+  if constexpr (!kTrusted) {
+    if (certificate)
+      certify(ba, bb, std::min({e_in0, -e_in1, -e_out0, e_out1, inside_min}),
+              std::min(e_in0 - e_in1, e_out1 - e_out0),
+              std::max(l1_distance(a[i1], a[i1n]), l1_distance(a[i2], a[i2n])), certificate);
+  }
   return true;
 }
 
@@ -466,8 +562,9 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
 ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
                                   const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
                                   Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge,
-                                  ContactTopology* topology) {
+                                  ContactTopology* topology, TopologyCertificate* certificate) {
   if (n_polygon) *n_polygon = 0;
+  if (certificate) certificate->renewed = certificate->used = false;
   const int hint = separating_edge ? *separating_edge : -1;
   if (separating_edge) *separating_edge = -1;
   ConvexOverlap result;
@@ -481,14 +578,26 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
   if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
     if (topology) *topology = ContactTopology{};
+    if (certificate) certificate->clear();
     result.centroid = no_contact_point;
     return result;
   }
-  // The topology of the last call: if it still describes the overlap, nothing to clip.
+  // The topology of the last call: if it still describes the overlap, nothing to clip. With a
+  // certificate that covers the motion since it was made, most of the check is known to pass.
   if (topology && topology->known()) {
-    if (overlap_from_topology(a, na, ba, b, nb, bb, *topology, &result)) return result;
+    if (certificate && certificate->valid() &&
+        certificate->motion * (1.0 + 0x1p-20) <= certificate->allowed_motion &&
+        std::max(ba.magnitude, bb.magnitude) <= 2.0 * certificate->magnitude &&
+        overlap_from_topology<true>(a, na, ba, b, nb, bb, *topology, &result, nullptr)) {
+      certificate->used = true;
+      return result;
+    }
+    // (A trusted check that fails, fails here too: the comparisons it kept are the same.)
+    if (overlap_from_topology<false>(a, na, ba, b, nb, bb, *topology, &result, certificate))
+      return result;
     *topology = ContactTopology{};
   }
+  if (certificate) certificate->clear();
   // The hint: if every vertex of a lies outside b's edge `hint` by more than any rounding of
   // the clipping below could move a point (a margin of 2^9 ulps of the coordinates times
   // the edge length), the full algorithm would end empty at that edge (or earlier), so the
@@ -566,7 +675,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
     ContactTopology t;
     ConvexOverlap from_topology;
     if (topology_of_clip(*cur, Rounding(ba, bb).noise, &t) &&
-        overlap_from_topology(a, na, ba, b, nb, bb, t, &from_topology)) {
+        overlap_from_topology<false>(a, na, ba, b, nb, bb, t, &from_topology, certificate)) {
       *topology = t;
       return from_topology;
     }

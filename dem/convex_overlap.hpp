@@ -99,6 +99,44 @@ struct ContactTopology {
   bool known() const { return a_in >= 0; }
 };
 
+/// A proof, made when a contact's topology passed the full check, that it still passes while
+/// the two polygons have moved little relative to each other (the result is the same bits with
+/// or without it; docs/dem-geometry.md, "Certified topologies").
+///
+/// The check of a remembered topology (the crossing signs of the other polygon's edges, their
+/// collinearity margins, the containment of every chain vertex in the other polygon) compares
+/// orientation values, each a cross product of differences of vertex coordinates, with a
+/// threshold. When the check passes, every value has a slack to its threshold, and a rigid
+/// motion that moves the vertices by at most d changes a value by at most d times a
+/// sensitivity that the polygons' radii bound, plus the rounding of the value at both times.
+/// `allowed_motion` is the largest d for which every skipped comparison provably keeps its
+/// outcome, rounding of the coordinates (placement) and of the values included. While the
+/// caller's bound on the relative motion since the certificate was made stays below it, the
+/// narrow phase skips those comparisons and evaluates the overlap from the topology directly;
+/// the comparisons it keeps (the signs of the crossing distances it needs anyway, the chain
+/// edge lengths, the area) are made as always.
+struct TopologyCertificate {
+  /// In: a bound on the motion of the two polygons relative to each other since the
+  /// certificate was made [m]: with a's translation taken out, the largest distance any vertex
+  /// of a has moved plus the largest distance any vertex of b has moved (for rigid bodies,
+  /// |Δ(x_b - x_a)| + |Δφ_a| R_a + |Δφ_b| R_b, R the largest vertex distance from the centre
+  /// of rotation). Rounding of the caller's arithmetic is covered by the narrow phase.
+  double motion = 0.0;
+  /// The certificate: the relative motion up to which the skipped comparisons keep their
+  /// outcome [m]; negative when there is none.
+  double allowed_motion = -1.0;
+  /// The largest coordinate magnitude of the two polygons when it was made [m]: the bound
+  /// holds while it has not doubled (the collinearity thresholds scale with it).
+  double magnitude = 0.0;
+  /// Out: this call made a new certificate (the caller resets its reference poses).
+  bool renewed = false;
+  /// Out: this call skipped the comparisons on the strength of the certificate.
+  bool used = false;
+
+  bool valid() const { return allowed_motion >= 0.0; }
+  void clear() { allowed_motion = -1.0; }
+};
+
 /// What the narrow phase needs of one placed polygon besides its vertices: its bounding
 /// box, its vertex average and the squared radius of the circle around that average
 /// through the farthest vertex. They depend on one polygon only, so the DEM computes them
@@ -169,6 +207,17 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBoun
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
                              const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                              int* separating_edge, ContactTopology* topology);
+
+/// As above, with a certificate of the topology (TopologyCertificate) kept by the caller for
+/// the pair: if it is valid and the relative motion the caller put into certificate->motion is
+/// within it, the remembered topology's check is shortened as described there; whenever the
+/// full check passes, a new certificate is written (renewed = true). The result is the same
+/// bits as the overload without a certificate for every input that keeps to the contract of
+/// `motion`. Invalidated (cleared) whenever the topology is lost.
+ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                             const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                             int* separating_edge, ContactTopology* topology,
+                             TopologyCertificate* certificate);
 
 /// As above, and also writes the intersection polygon (counter-clockwise) to `polygon`
 /// (capacity kMaxOverlapVertices) and its vertex count to *n_polygon (0 when empty).

@@ -13,6 +13,9 @@ namespace soilprobe::dem {
 namespace {
 
 constexpr double kInfiniteMass = std::numeric_limits<double>::infinity();
+// Slots per block of the pair loop (step phase 4): the overlaps of a block are computed
+// before their contact forces (see there); 32 overlaps are 1.8 kB of stack.
+constexpr std::ptrdiff_t kSlotBlock = 32;
 
 std::string num(double v) {
   std::ostringstream s;
@@ -222,6 +225,11 @@ void Simulation::set_threads(int n) {
   threads_ = n;
 }
 
+void Simulation::set_topology_certificates(bool on) {
+  use_certificates_ = on;
+  for (SlotCertificate& c : slot_certificate_) c = SlotCertificate{};
+}
+
 void Simulation::set_friction(double mu) {
   DemParameters p = params_;
   p.mu = mu;
@@ -429,6 +437,7 @@ void Simulation::rebuild_contacts() {
   broad_.build(positions_, bound_);
   const auto& pairs = broad_.pairs();
   std::vector<Slot> next(pairs.size());
+  std::vector<SlotCertificate> next_certificate(pairs.size());
   // Carry the springs (and the overlap topologies) over by key: both lists are sorted by
   // (i, j), so one merge pass.
   std::size_t o = 0;
@@ -452,11 +461,14 @@ void Simulation::rebuild_contacts() {
       next[s].i = pairs[s].i;
       next[s].j = pairs[s].j;
       while (o < slots_.size() && key_less(slots_[o].i, slots_[o].j, pairs[s].i, pairs[s].j)) ++o;
-      if (o < slots_.size() && slots_[o].i == pairs[s].i && slots_[o].j == pairs[s].j)
+      if (o < slots_.size() && slots_[o].i == pairs[s].i && slots_[o].j == pairs[s].j) {
         next[s].xi = slots_[o].xi, next[s].topology = slots_[o].topology;
+        next_certificate[s] = slot_certificate_[o];
+      }
     }
   }
   slots_.swap(next);
+  slot_certificate_.swap(next_certificate);
   slot_force_.assign(slots_.size(), SlotForce{});
   slot_record_.assign(slots_.size(), SlotRecord{});
   update_pair_constants();
@@ -542,56 +554,88 @@ void Simulation::step_phases(StepFlags& flags) {
     bounds_[k] = rigid_polygon_bounds(v, nv, vertex_radius_[k]);
   }
 
-  // 4. Every candidate pair into its own slot.
+  // 4. Every candidate pair into its own slot, in blocks of slots: first the overlap of every
+  // pair of the block, then the contact law of those that touch. (Why two passes: each
+  // evaluation ends in a chain of divisions and a square root that the next step of the same
+  // contact waits for; the overlaps of different pairs are independent, so with the passes
+  // apart the processor overlaps one pair's chain with the next pair's work.)
   const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(slots_.size());
+  const std::ptrdiff_t n_blocks = (ns + kSlotBlock - 1) / kSlotBlock;
   const double max_frac = params_.max_overlap_fraction;
+  const bool certificates = use_certificates_;
+  std::int64_t certified = 0;
 #pragma omp for schedule(static)
-  for (std::ptrdiff_t s = 0; s < ns; ++s) {
-    Slot& sl = slots_[static_cast<std::size_t>(s)];
-    SlotForce& sf = slot_force_[static_cast<std::size_t>(s)];
-    SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
-    const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
-    const Eigen::Vector2d d = positions_[j] - positions_[i];
-    const double reach = bound_[i] + bound_[j];
-    if (d.squaredNorm() >= reach * reach) {
-      sl.xi = 0.0;
-      sl.topology = ContactTopology{};  // (as convex_overlap would say: no contact, no topology)
-      sf = SlotForce{};
-      rec.active = false;
-      continue;
+  for (std::ptrdiff_t blk = 0; blk < n_blocks; ++blk) {
+    const std::ptrdiff_t s_begin = blk * kSlotBlock, s_end = std::min(ns, s_begin + kSlotBlock);
+    ConvexOverlap overlap[kSlotBlock];
+    for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
+      Slot& sl = slots_[static_cast<std::size_t>(s)];
+      SlotCertificate& sc = slot_certificate_[static_cast<std::size_t>(s)];
+      ConvexOverlap& ov = overlap[s - s_begin];
+      const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
+      const Eigen::Vector2d d = positions_[j] - positions_[i];
+      const double reach = bound_[i] + bound_[j];
+      if (d.squaredNorm() >= reach * reach) {
+        sl.topology = ContactTopology{};  // (as convex_overlap would say: no contact, no topology)
+        sc.geometry.clear();
+        ov.area = 0.0;
+        continue;
+      }
+      // The motion of the pair relative to each other since its certificate was made: the
+      // change of the centre line plus each polygon's rotation times its vertex radius.
+      TopologyCertificate* cert = certificates ? &sc.geometry : nullptr;
+      const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
+      if (certificates && sc.geometry.valid())
+        sc.geometry.motion = std::abs(d.x() - sc.dx) + std::abs(d.y() - sc.dy) +
+                             std::abs(phi_i - sc.phi_i) * bound_[i] +
+                             std::abs(phi_j - sc.phi_j) * bound_[j];
+      ov = convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
+                          vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
+                          &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
+                          vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j],
+                          &sl.separating_edge, &sl.topology, cert);
+      if (certificates) {
+        if (sc.geometry.renewed) sc.dx = d.x(), sc.dy = d.y(), sc.phi_i = phi_i, sc.phi_j = phi_j;
+        certified += sc.geometry.used;
+      }
     }
-    const ConvexOverlap ov =
-        convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
-                       vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
-                       &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
-                       vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &sl.separating_edge,
-                       &sl.topology);
-    if (!(ov.area > 0.0)) {
-      sl.xi = 0.0;
-      sf = SlotForce{};
-      rec.active = false;
-      continue;
+    for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
+      Slot& sl = slots_[static_cast<std::size_t>(s)];
+      SlotForce& sf = slot_force_[static_cast<std::size_t>(s)];
+      SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
+      const ConvexOverlap& ov = overlap[s - s_begin];
+      if (!(ov.area > 0.0)) {
+        sl.xi = 0.0;
+        sf = SlotForce{};
+        rec.active = false;
+        continue;
+      }
+      const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
+      ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
+      // Kinematics only: the masses and radii are in the slot's PairConstants (set when the
+      // slot was made, and by set_fixed).
+      const ContactBody bi{positions_[i], {r1[3 * i] * inv_dt, r1[3 * i + 1] * inv_dt},
+                           r1[3 * i + 2] * inv_dt};
+      const ContactBody bj{positions_[j], {r1[3 * j] * inv_dt, r1[3 * j + 1] * inv_dt},
+                           r1[3 * j + 2] * inv_dt};
+      const ContactForce f = law_.evaluate(g, bi, bj, sl.pair, dt, &sl.xi);
+      sf.force_on_j = f.force_on_j;
+      sf.torque_i = f.torque_on_i;
+      sf.torque_j = f.torque_on_j;
+      rec.active = true;
+      rec.area = ov.area;
+      rec.point = ov.centroid;
+      rec.normal = f.normal;
+      rec.fn = f.normal_elastic;
+      rec.ft = f.tangential_elastic;
+      rec.sliding = f.sliding;
+      rec.too_deep = ov.area > max_frac * std::min(area_[i], area_[j]);
+      if (rec.too_deep) flags.too_deep.store(true, std::memory_order_relaxed);
     }
-    ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
-    // Kinematics only: the masses and radii are in the slot's PairConstants (set when the
-    // slot was made, and by set_fixed).
-    const ContactBody bi{positions_[i], {r1[3 * i] * inv_dt, r1[3 * i + 1] * inv_dt},
-                         r1[3 * i + 2] * inv_dt};
-    const ContactBody bj{positions_[j], {r1[3 * j] * inv_dt, r1[3 * j + 1] * inv_dt},
-                         r1[3 * j + 2] * inv_dt};
-    const ContactForce f = law_.evaluate(g, bi, bj, sl.pair, dt, &sl.xi);
-    sf.force_on_j = f.force_on_j;
-    sf.torque_i = f.torque_on_i;
-    sf.torque_j = f.torque_on_j;
-    rec.active = true;
-    rec.area = ov.area;
-    rec.point = ov.centroid;
-    rec.normal = f.normal;
-    rec.fn = f.normal_elastic;
-    rec.ft = f.tangential_elastic;
-    rec.sliding = f.sliding;
-    rec.too_deep = ov.area > max_frac * std::min(area_[i], area_[j]);
-    if (rec.too_deep) flags.too_deep.store(true, std::memory_order_relaxed);
+  }
+  if (certified > 0) {
+#pragma omp atomic
+    certified_evaluations_ += certified;
   }
   // (implicit barrier: every thread sees the same flag; a too-deep overlap ends the step
   // before anything is corrected.)

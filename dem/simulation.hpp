@@ -142,6 +142,14 @@ class Simulation {
   /// Number of OpenMP threads of the force loop (1: serial). Results do not depend on it.
   void set_threads(int n);
   int threads() const { return threads_; }
+  /// Whether contacts keep certificates of their overlap topology (TopologyCertificate), which
+  /// shorten its re-check while the pair moves little. On by default; results are the same
+  /// bits either way (the switch is for the tests that show it, and for measuring).
+  void set_topology_certificates(bool on);
+  bool topology_certificates() const { return use_certificates_; }
+  /// Number of contact evaluations since construction whose topology check a certificate
+  /// shortened (not part of the state).
+  std::int64_t certified_evaluations() const { return certified_evaluations_; }
   /// Replaces the friction coefficient (e.g. frictionless consolidation); validated.
   void set_friction(double mu);
   /// Changes the control parameters alpha1..alpha3 and the time step (validated); the
@@ -237,6 +245,15 @@ class Simulation {
     Eigen::Vector2d normal = Eigen::Vector2d::Zero();
   };
 
+  // A contact's certificate of its topology and the relative pose of the pair when it was
+  // made (the reference the motion is measured from). Not part of the state: without one a
+  // contact is checked in full, with the same result.
+  struct SlotCertificate {
+    TopologyCertificate geometry;
+    double dx = 0.0, dy = 0.0;           // x_j - x_i
+    double phi_i = 0.0, phi_j = 0.0;     // orientations
+  };
+
   // What the threads of one step report (the step throws after its parallel region).
   struct StepFlags {
     std::atomic<bool> too_deep{false};    // an overlap beyond max_overlap_fraction
@@ -280,6 +297,9 @@ class Simulation {
   std::vector<Slot> slots_;                 // one per candidate pair, sorted (i, j)
   std::vector<SlotForce> slot_force_;       // parallel to slots_
   std::vector<SlotRecord> slot_record_;     // parallel to slots_
+  std::vector<SlotCertificate> slot_certificate_;  // parallel to slots_
+  bool use_certificates_ = true;
+  std::int64_t certified_evaluations_ = 0;
   // CSR: the slots of particle k in increasing slot order, adjacency_[offset[k] ..
   // split[k]) those where k is j, then [split[k] .. offset[k+1]) those where k is i (the
   // slots are sorted by i, so every (i < k, k) slot comes before every (k, j) slot).

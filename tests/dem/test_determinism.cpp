@@ -85,6 +85,38 @@ TEST(Determinism, ContinuationFromAStateFileIsBitIdentical) {
   expect_identical(whole, second);
 }
 
+// Certified topologies (TopologyCertificate) shorten the re-check of a contact's topology but
+// never change a result: the falling assembly (fast motion, contacts forming and breaking)
+// and a dense packing under a stress ramp (slow motion, where nearly every evaluation uses a
+// certificate) give the same bits with and without them, over 10^4 steps.
+TEST(Determinism, TopologyCertificatesDoNotChangeTheTrajectory) {
+  struct Run {
+    const char* name;
+    Simulation with, without;
+  };
+  DemParameters p;
+  Simulation dense = compressed_tiling(p, 8, 8, 9, 0.002);
+  dense.set_axis_control(Axis::X, AxisControl::constant_stress(16e3));
+  dense.set_axis_control(Axis::Y, AxisControl::smooth_ramp(16e3, 24e3, 0.0, 1e4 * p.dt()));
+  Run runs[2] = {{"falling assembly", falling_assembly(6), falling_assembly(6)},
+                 {"dense packing", dense, dense}};
+  for (Run& run : runs) {
+    run.without.set_topology_certificates(false);
+    std::int64_t evaluations = 0;
+    for (int step = 0; step < 10000; ++step) {
+      run.with.step();
+      run.without.step();
+      evaluations += run.with.contact_count();
+    }
+    SCOPED_TRACE(run.name);
+    expect_identical(run.with, run.without);
+    EXPECT_EQ(run.without.certified_evaluations(), 0);
+    EXPECT_GT(run.with.contact_count(), 10);
+    EXPECT_GT(run.with.certified_evaluations(), evaluations / 4)
+        << run.with.certified_evaluations() << " of " << evaluations;
+  }
+}
+
 TEST(StateFile, RoundTripIsExactAndCorruptionIsDetected) {
   Simulation s = falling_assembly(2);
   s.advance(2000);

@@ -614,3 +614,98 @@ TEST(ConvexOverlap, TopologyPathAgreesWithTheClipWhateverTopologyIsPassedIn) {
   }
   EXPECT_GT(kept, 0.8 * steps) << kept << " of " << steps;
 }
+
+// Certified topologies (TopologyCertificate): a certificate made where the full check passed
+// lets the narrow phase skip most of that check while the pair's relative motion stays within
+// it. It must vouch only for what the full check would find: Voronoi contacts (near the
+// origin and far from it, where the rounding is larger) moved by random rigid motions of up
+// to the allowed motion and beyond, each motion split at random between the translation of b
+// relative to a and the two rotations, with a common translation on top; every evaluation
+// that uses the certificate gives the bits and the topology of the evaluation without one.
+// Motions beyond the certificate, or a magnitude that has doubled, must not use it.
+TEST(ConvexOverlap, ACertificateVouchesOnlyForWhatTheFullCheckFinds) {
+  Random rng(20261218);
+  const HardPairs pairs;
+  int made = 0, used = 0, used_near_bound = 0, refused_beyond = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const std::size_t i = rng.below(pairs.cells.size());
+    std::size_t j = rng.below(pairs.cells.size());
+    while (j == i || (pairs.centres[i] - pairs.centres[j]).norm() > 1.5) j = rng.below(pairs.cells.size());
+    const PolygonShape& sa = pairs.shapes[i];
+    const PolygonShape& sb = pairs.shapes[j];
+    const int ma = sa.size(), mb = sb.size();
+    const double ra = polygon_bounds(sa.vertices.data(), ma).r;
+    const double rb = polygon_bounds(sb.vertices.data(), mb).r;
+    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 30.0 : 1e4);
+    const V origin(offset, -0.5 * offset);
+    const V d0 = (pairs.centres[j] - pairs.centres[i]).normalized();
+    const V xa = origin + pairs.centres[i];
+    const V xb = origin + pairs.centres[j] - d0 * rng.uniform(0.0, 0.03);
+    const double pa = rng.uniform(-0.05, 0.05), pb = rng.uniform(-0.05, 0.05);
+    std::vector<V> a(static_cast<std::size_t>(ma)), b(static_cast<std::size_t>(mb));
+    const auto evaluate = [&](const V& xa_, double pa_, const V& xb_, double pb_,
+                              ContactTopology* t, TopologyCertificate* c) {
+      place_vertices(sa, xa_, pa_, a.data());
+      place_vertices(sb, xb_, pb_, b.data());
+      const PolygonBounds ba = rigid_polygon_bounds(a.data(), ma, ra);
+      const PolygonBounds bb = rigid_polygon_bounds(b.data(), mb, rb);
+      int hint = -1;
+      return convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, t, c);
+    };
+    ContactTopology topology;
+    TopologyCertificate certificate;
+    evaluate(xa, pa, xb, pb, &topology, &certificate);
+    if (!topology.known()) continue;
+    ASSERT_TRUE(certificate.renewed) << trial;
+    if (!certificate.valid()) continue;
+    ++made;
+    for (int m = 0; m < 24; ++m) {
+      // The size of the motion relative to the certificate: within, at the bound, beyond.
+      const double f = m < 12 ? rng.uniform(0.0, 1.0) : (m < 20 ? 1.0 - 1e-6 : rng.uniform(1.01, 3.0));
+      const double total = f * certificate.allowed_motion;
+      double w[3] = {rng.uniform(0.0, 1.0), rng.uniform(0.0, 1.0), rng.uniform(0.0, 1.0)};
+      if (m % 4 == 1) w[1] = w[2] = 0.0;  // translation only
+      if (m % 4 == 2) w[0] = 0.0;         // rotations only
+      const double wsum = w[0] + w[1] + w[2];
+      const double angle = rng.uniform(0.0, 2.0 * M_PI);
+      // |Δd|_1 = w0 total / wsum along a random direction.
+      const V dir(std::cos(angle), std::sin(angle));
+      const V rel = dir * (w[0] * total / wsum / (std::abs(dir.x()) + std::abs(dir.y())));
+      const double dpa = (rng.below(2) ? 1.0 : -1.0) * w[1] * total / wsum / sa.bounding_radius;
+      const double dpb = (rng.below(2) ? 1.0 : -1.0) * w[2] * total / wsum / sb.bounding_radius;
+      const V common(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+      const V xa1 = xa + common, xb1 = xb + common + rel;
+      const double pa1 = pa + dpa, pb1 = pb + dpb;
+      TopologyCertificate c = certificate;
+      const V dd = (xb1 - xa1) - (xb - xa);
+      c.motion = std::abs(dd.x()) + std::abs(dd.y()) + std::abs(pa1 - pa) * sa.bounding_radius +
+                 std::abs(pb1 - pb) * sb.bounding_radius;
+      ContactTopology t1 = topology, t2 = topology;
+      const ConvexOverlap with = evaluate(xa1, pa1, xb1, pb1, &t1, &c);
+      const ConvexOverlap without = evaluate(xa1, pa1, xb1, pb1, &t2, nullptr);
+      const std::string where = "trial " + std::to_string(trial) + " motion " + std::to_string(m) +
+                                " (" + std::to_string(f) + " of the certificate)";
+      ASSERT_TRUE(same(with, without)) << where << describe(a, b, with, without, topology);
+      ASSERT_TRUE(t1.a_in == t2.a_in && t1.b_in == t2.b_in && t1.a_out == t2.a_out && t1.b_out == t2.b_out)
+          << where;
+      if (c.used) {
+        ++used;
+        ASSERT_TRUE(t2.known()) << where << ": the certificate vouched for a topology the check rejects";
+        ASSERT_LE(f, 1.0) << where;
+        if (f > 0.99) ++used_near_bound;
+      }
+      if (f > 1.0 && !c.used) ++refused_beyond;
+    }
+    // A magnitude that has doubled ends the certificate (the thresholds scale with it).
+    TopologyCertificate c = certificate;
+    c.motion = 0.0;
+    ContactTopology t = topology;
+    const V far(3.0 * (offset + 10.0), 0.0);
+    evaluate(xa + far, pa, xb + far, pb, &t, &c);
+    ASSERT_FALSE(c.used) << trial;
+  }
+  EXPECT_GT(made, 2000) << "Voronoi contacts with a certificate";
+  EXPECT_GT(used, 19 * made) << "evaluations within the certificate (20 per certificate)";
+  EXPECT_GT(used_near_bound, 7 * made);
+  EXPECT_GT(refused_beyond, 3 * made);
+}
