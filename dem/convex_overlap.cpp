@@ -457,14 +457,14 @@ template <bool kTrusted>
         d_out0 - d_out1 > ulps * l1_distance(b[k2], b[k2n])))
     return false;
   // The same for b's edges against a's lines (not made when a certificate vouches for them).
-  double e_in0 = 0.0, e_in1 = 0.0, e_out0 = 0.0, e_out1 = 0.0;
+  // (The values and a's edge lengths are kept for the certificate.)
+  double e_in0 = 0.0, e_in1 = 0.0, e_out0 = 0.0, e_out1 = 0.0, l1_in = 0.0, l1_out = 0.0;
   if constexpr (!kTrusted) {
     e_in0 = line_distance(a, na, b[k1], i1), e_in1 = line_distance(a, na, b[k1n], i1);
     e_out0 = line_distance(a, na, b[k2], i2), e_out1 = line_distance(a, na, b[k2n], i2);
     if (!(e_in0 >= 0.0 && e_in1 < 0.0 && e_out0 < 0.0 && e_out1 >= 0.0)) return false;
-    if (!(e_in0 - e_in1 > ulps * l1_distance(a[i1], a[i1n]) &&
-          e_out1 - e_out0 > ulps * l1_distance(a[i2], a[i2n])))
-      return false;
+    l1_in = l1_distance(a[i1], a[i1n]), l1_out = l1_distance(a[i2], a[i2n]);
+    if (!(e_in0 - e_in1 > ulps * l1_in && e_out1 - e_out0 > ulps * l1_out)) return false;
   }
   // (ii) the chains, and P itself: C1, a-chain, C2, b-chain. A crossing is interpolated on
   // a's edge p0 -> p1 from the distances d0, d1 of opposite sign: s in (0, 1], since
@@ -522,8 +522,7 @@ template <bool kTrusted>
   if constexpr (!kTrusted) {
     if (certificate)
       certify(ba, bb, std::min({e_in0, -e_in1, -e_out0, e_out1, inside_min}),
-              std::min(e_in0 - e_in1, e_out1 - e_out0),
-              std::max(l1_distance(a[i1], a[i1n]), l1_distance(a[i2], a[i2n])), certificate);
+              std::min(e_in0 - e_in1, e_out1 - e_out0), std::max(l1_in, l1_out), certificate);
   }
   return true;
 }
