@@ -1,10 +1,17 @@
-// DEM step cost on dense packings: BM_DemStep/<N>/<threads>. The packing is the Voronoi
-// tiling compressed by 0.2 % inside stress-controlled walls (every neighbour pair in
-// contact: coordination ~5.6, more than any relaxed frictional packing), built once per size
-// and cached. BM_DemStepSample/<threads> steps a sample made by `soilprobe sample` (the
-// paper's procedure; coordination ~4 at N = 400), read from the state file or sample folder
-// that SOILPROBE_BENCH_SAMPLE names; without it the benchmark is not registered (a sample
-// takes minutes to prepare, too long for a benchmark's setup).
+// DEM step cost: BM_DemStep/<N>/<threads> on dense relaxed packings, the benchmark;
+// BM_DemStepTiling/<N>/<threads> on the Voronoi tiling compressed by 0.2 % (every neighbour
+// pair in contact: coordination ~5.6, more than any relaxed frictional packing, and every
+// contact an edge-to-edge sliver: the stress case of the narrow phase).
+//
+// The relaxed packings come from compacted_packing (dem/sample_preparation.hpp: the Voronoi
+// cells turned at random, compacted by homogeneous compressions, relaxed at p = 16 kPa under
+// stress-controlled walls with the model's friction; void ratio ~0.21, coordination 3.1-3.7).
+// Preparing one takes 6-9 10^4 steps (7 min at N = 25 600 on two threads), so each is
+// prepared once and kept as a state file in the cache folder: $SOILPROBE_BENCH_CACHE, or
+// bench-cache/ beside the build's bin/. BM_DemStepSample/<threads> steps a sample made by `soilprobe sample` (the
+// paper's procedure, coordination ~4 at N = 400), read from the state file or sample folder
+// that SOILPROBE_BENCH_SAMPLE names; without it the benchmark is not registered (the paper's
+// procedure takes hours at the larger sizes).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -14,14 +21,53 @@
 #include <map>
 #include <memory>
 
-#include "dem/sample_preparation.hpp"
+#include "common/log.hpp"
 #include "dem/experiment_state.hpp"
+#include "dem/sample_preparation.hpp"
+#include "dem/state_file.hpp"
 
 using namespace soilprobe::dem;
 
 namespace {
 
-const Simulation& dense_packing(int n) {
+// Where the relaxed packings are kept.
+std::filesystem::path cache_folder() {
+  if (const char* env = std::getenv("SOILPROBE_BENCH_CACHE"); env != nullptr && *env != '\0')
+    return env;
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path() /
+         "bench-cache";
+}
+
+// A dense relaxed packing of n = side^2 polygons (seed 1), from the cache or prepared and
+// saved there (the file name carries a version: a changed preparation gets new files).
+const Simulation& relaxed_packing(int n) {
+  static std::map<int, std::unique_ptr<Simulation>> cache;
+  auto& slot = cache[n];
+  if (!slot) {
+    const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
+    const std::filesystem::path file =
+        cache_folder() / ("compacted-v1-" + std::to_string(side) + "x" + std::to_string(side) + "-seed1.state");
+    if (std::filesystem::exists(file)) {
+      try {
+        slot = std::make_unique<Simulation>(load_state(file));
+      } catch (const std::exception& e) {
+        spdlog::warn("bench: {} unreadable ({}), preparing it again", file.string(), e.what());
+      }
+    }
+    if (!slot) {
+      spdlog::info("bench: preparing the relaxed packing of {} polygons (once; kept in {})", n,
+                   file.string());
+      CompactionOptions o;
+      o.nx = o.ny = side;
+      o.threads = 2;
+      slot = std::make_unique<Simulation>(compacted_packing(DemParameters{}, o).simulation);
+      save_state(*slot, file);
+    }
+  }
+  return *slot;
+}
+
+const Simulation& compressed_tiling_packing(int n) {
   static std::map<int, std::unique_ptr<Simulation>> cache;
   auto& slot = cache[n];
   if (!slot) {
@@ -61,15 +107,22 @@ void time_steps(benchmark::State& state, Simulation& sim, int threads) {
 void BM_DemStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  Simulation sim = dense_packing(n);
+  Simulation sim = relaxed_packing(n);
   time_steps(state, sim, threads);
 }
 
-// The same without topology certificates (every remembered topology checked in full): what
-// the certificates save, measured in one binary.
-void BM_DemStepNoCertificates(benchmark::State& state) {
+void BM_DemStepTiling(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  Simulation sim = dense_packing(n);
+  const int threads = static_cast<int>(state.range(1));
+  Simulation sim = compressed_tiling_packing(n);
+  time_steps(state, sim, threads);
+}
+
+// The tiling without topology certificates (every remembered topology checked in full):
+// what the certificates save, measured in one binary.
+void BM_DemStepTilingNoCertificates(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Simulation sim = compressed_tiling_packing(n);
   sim.set_topology_certificates(false);
   time_steps(state, sim, 1);
 }
@@ -110,7 +163,12 @@ BENCHMARK(BM_DemStep)
     ->ArgNames({"N", "threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
-BENCHMARK(BM_DemStepNoCertificates)
+BENCHMARK(BM_DemStepTiling)
+    ->ArgsProduct({{400, 1600, 6400, 25600}, {1, 2}})
+    ->ArgNames({"N", "threads"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_DemStepTilingNoCertificates)
     ->Arg(400)
     ->Arg(6400)
     ->ArgName("N")

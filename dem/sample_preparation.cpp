@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -79,6 +80,191 @@ Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::
   width = std::max(width, cursor_x);
   const Eigen::Vector2d lo(0.0, 0.0), hi(width, row_top + gap);
   return Simulation(parameters, std::move(placed_shapes), x, phi, lo, hi);
+}
+
+namespace {
+
+// The mean compressive stress the contacts between grains carry, sum f . l / (2 W H), l the
+// branch vector x_j - x_i (the wall contacts left out). Unlike the stress from the net forces
+// on the grains (sample_average_stress) it has no inertial part: a packing in motion, as
+// during a compaction, reads the load its contact network carries.
+double contact_pressure(const Simulation& sim) {
+  double sum = 0.0;
+  for (const auto& c : sim.contacts())
+    sum += c.force_on_j.dot(sim.position(c.j) - sim.position(c.i));
+  return 0.5 * sum / (sim.width() * sim.height());
+}
+
+}  // namespace
+
+CompactedPacking compacted_packing(const DemParameters& parameters, const CompactionOptions& o,
+                                   const PreparationObserver& observer) {
+  parameters.validate();
+  check_option(o.nx >= 2 && o.nx <= 2000, "nx", "2..2000", o.nx);
+  check_option(o.ny >= 2 && o.ny <= 2000, "ny", "2..2000", o.ny);
+  check_option(std::isfinite(o.confining_pressure) && o.confining_pressure > 0,
+               "confining_pressure", "a finite stress > 0 [Pa]", o.confining_pressure);
+  check_option(std::isfinite(o.spread) && o.spread >= 1.0 && o.spread <= 2.0, "spread",
+               "a factor in [1, 2]", o.spread);
+  check_option(std::isfinite(o.compaction_friction) && o.compaction_friction >= 0,
+               "compaction_friction", "a friction coefficient >= 0", o.compaction_friction);
+  check_option(std::isfinite(o.largest_increment) && o.largest_increment > 0 &&
+                   o.largest_increment <= 0.01,
+               "largest_increment", "a strain in (0, 0.01]", o.largest_increment);
+  check_option(o.steps_per_increment >= 1, "steps_per_increment", ">= 1", o.steps_per_increment);
+  check_option(std::isfinite(o.target_void_ratio) && o.target_void_ratio > 0 &&
+                   o.target_void_ratio < 1,
+               "target_void_ratio", "a void ratio in (0, 1)", o.target_void_ratio);
+  check_option(std::isfinite(o.longest_pause) && o.longest_pause >= 0, "longest_pause",
+               "a duration >= 0 [t_s]", o.longest_pause);
+  check_option(std::isfinite(o.stress_ramp) && o.stress_ramp > 0, "stress_ramp",
+               "a duration > 0 [t_s]", o.stress_ramp);
+  check_option(std::isfinite(o.final_relaxation_ratio) && o.final_relaxation_ratio > 0,
+               "final_relaxation_ratio", "a duration > 0 [t_s]", o.final_relaxation_ratio);
+  check_option(o.threads >= 1, "threads", ">= 1", o.threads);
+  const double ell = parameters.ell;
+  const double pc = o.confining_pressure;
+  const double ts = parameters.t_s();
+  DemParameters prep = parameters;
+  prep.alpha1 = std::max(parameters.alpha1, o.preparation_alpha1);
+  prep.alpha2 = std::max(parameters.alpha2, o.preparation_alpha2);
+  prep.dt_ratio = o.preparation_dt_ratio;
+  prep.validate("compacted packing (preparation_alpha1, preparation_alpha2, preparation_dt_ratio)");
+  auto stage_observer = [&](const char* stage) -> StepObserver {
+    if (!observer) return {};
+    return [&observer, stage](const Simulation& s) { observer(stage, s); };
+  };
+
+  // 1. The Voronoi tiling spread apart from its centre by the factor `spread`; in random
+  // order every cell turned by a random angle at which it overlaps none of its neighbours
+  // (up to 16 tries; a cell that finds none keeps its orientation, at which it cannot
+  // overlap: spreading a tiling moves every cell away from each neighbour across their
+  // shared edge).
+  const auto cells = periodic_voronoi_cells(o.nx, o.ny, ell, o.seed);
+  const std::size_t n = cells.size();
+  std::vector<PolygonShape> shapes;
+  std::vector<Eigen::Vector2d> x(n);
+  shapes.reserve(n);
+  const Eigen::Vector2d centre(0.5 * o.nx * ell, 0.5 * o.ny * ell);
+  for (std::size_t k = 0; k < n; ++k) {
+    Eigen::Vector2d c;
+    shapes.push_back(make_polygon_shape(cells[k], &c, "Voronoi cell " + std::to_string(k)));
+    x[k] = centre + o.spread * (c - centre);
+  }
+  std::vector<double> phi(n, 0.0);
+  auto placed = [&](std::size_t k, double angle) {
+    const Eigen::Rotation2Dd rot(angle);
+    std::vector<Eigen::Vector2d> v;
+    v.reserve(shapes[k].vertices.size());
+    for (const auto& q : shapes[k].vertices) v.push_back(x[k] + rot * q);
+    return v;
+  };
+  Random rng(o.seed ^ 0xc2b2ae3d27d4eb4fULL);
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  for (std::size_t k = n; k > 1; --k) std::swap(order[k - 1], order[rng.below(k)]);
+  int unturned = 0;
+  for (const std::size_t k : order) {
+    // Cell k belongs to lattice cell (k % nx, k / nx); its neighbours lie within two cells.
+    const int kx = static_cast<int>(k) % o.nx, ky = static_cast<int>(k) / o.nx;
+    bool turned = false;
+    for (int attempt = 0; attempt < 16 && !turned; ++attempt) {
+      const double angle = rng.uniform(0.0, 2.0 * kPi);
+      const auto vk = placed(k, angle);
+      bool free = true;
+      for (int my = std::max(0, ky - 2); free && my <= std::min(o.ny - 1, ky + 2); ++my)
+        for (int mx = std::max(0, kx - 2); free && mx <= std::min(o.nx - 1, kx + 2); ++mx) {
+          const std::size_t m = static_cast<std::size_t>(my * o.nx + mx);
+          const double reach = shapes[k].bounding_radius + shapes[m].bounding_radius;
+          if (m == k || (x[m] - x[k]).squaredNorm() >= reach * reach) continue;
+          const auto vm = placed(m, phi[m]);
+          free = !(convex_overlap(vk.data(), static_cast<int>(vk.size()), vm.data(),
+                                  static_cast<int>(vm.size()))
+                       .area > 0.0);
+        }
+      if (free) phi[k] = angle, turned = true;
+    }
+    unturned += !turned;
+  }
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t k = 0; k < n; ++k)
+    for (const auto& v : placed(k, phi[k])) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const Eigen::Vector2d margin = Eigen::Vector2d::Constant(0.01 * ell);
+  CompactedPacking out{Simulation(prep, std::move(shapes), x, phi, lo - margin, hi + margin), 0, 0, 0.0, {}};
+  out.unturned = unturned;
+  Simulation& sim = out.simulation;
+  sim.set_threads(o.threads);
+  sim.set_axis_control(Axis::X, AxisControl::displacement(0.0));
+  sim.set_axis_control(Axis::Y, AxisControl::displacement(0.0));
+  spdlog::info("compacted packing: {} cells spread by {} ({} not turned), void ratio {:.3f}", n,
+               o.spread, out.unturned, sim.void_ratio());
+
+  // 2. Compaction between walls that move only with the frame (displacement control at
+  // zero speed): homogeneous compressions
+  // (Simulation::compress_affinely) of at most largest_increment, each followed by
+  // steps_per_increment steps of dynamics, frictionless by default (the grains slide into
+  // place), until the frame's void ratio is the target. An increment moves neighbours
+  // towards each other by the increment times their distance (~ell) wherever they are, so
+  // nothing has to carry the compaction from the walls inwards: the number of steps does
+  // not grow with the size of the packing. The compaction is fast, and leaves the packing
+  // jammed by its impacts at many times p_c.
+  sim.set_friction(o.compaction_friction);
+  while (sim.void_ratio() > o.target_void_ratio) {
+    // Half the strain that would bring W H to the target, the overlaps as they are.
+    const double to_target = 0.5 * (sim.void_ratio() - o.target_void_ratio) / (1.0 + sim.void_ratio());
+    sim.compress_affinely(std::min(o.largest_increment, to_target + 1e-9));
+    sim.advance(o.steps_per_increment);
+    ++out.increments;
+    if (observer && out.increments % 20 == 0) observer("compaction", sim);
+  }
+  out.void_ratio_after_compaction = sim.void_ratio();
+  spdlog::info("compacted packing: {} increments, void ratio {:.4f}, {} contacts", out.increments,
+               out.void_ratio_after_compaction, sim.contact_count());
+  // The impacts leave the packing jammed at many times p_c (the walls read 40 kPa at
+  // N = 6 400). Frictionless, a packing at this void ratio is only just too dense to rest
+  // (under p_c it creeps on towards ~0.17), so between the fixed walls its pressure decays
+  // as the grains slide apart. Wait until it has come down to p_c (checked every 5 t_s),
+  // in the bulk (the contact pressure) and at the walls: the layer along a flat wall is
+  // jammed harder and relaxes last. Released earlier, while the walls still read more than
+  // p_c, the whole packing springs apart when the walls go to p_c (tried: released at once,
+  // a frame void ratio of 0.30 after relaxation; walls that demand the bulk's pressure
+  // while it decays: 0.23-0.25 at N = 100-400). The price: the bulk relaxes first and ends
+  // below p_c (10 kPa at N = 6 400, 7 kPa at 25 600), and the walls must compress it again
+  // from the outside, which at large sizes takes longer than the relaxation allows.
+  const auto check_steps = static_cast<std::int64_t>(std::ceil(5.0 / prep.dt_ratio));
+  const double t_pause = sim.time();
+  auto highest_pressure = [&] {
+    return std::max({contact_pressure(sim), sim.wall_stress(Axis::X), sim.wall_stress(Axis::Y)});
+  };
+  while (highest_pressure() > pc && sim.time() - t_pause < o.longest_pause * ts) {
+    sim.advance(check_steps);
+    if (observer) observer("pause", sim);
+  }
+  spdlog::info("compacted packing: contact pressure {:.0f} Pa, walls {:.0f} and {:.0f} Pa after {:.0f} t_s",
+               contact_pressure(sim), sim.wall_stress(Axis::X), sim.wall_stress(Axis::Y),
+               (sim.time() - t_pause) / ts);
+
+  // 3. The model's friction, the walls under stress control ramped from what they feel to
+  // p_c, and relaxation until the frame has stopped (the criterion's strain rate: rattlers
+  // keep the kinetic ratio high long after the contact network has settled); then the
+  // model's own control parameters and a short final relaxation by the same criterion.
+  sim.set_friction(parameters.mu);
+  smooth_stress_ramp(sim, pc, pc, o.stress_ramp * ts, stage_observer("stress ramp"));
+  RelaxationResult r = relax_to_equilibrium(sim, o.relaxation, stage_observer("relaxation"));
+  spdlog::info("compacted packing: relaxed in {:.0f} t_s (converged: {}), void ratio {:.4f}",
+               r.duration / ts, r.converged, sim.void_ratio());
+  sim.set_control_parameters(parameters.alpha1, parameters.alpha2, parameters.alpha3,
+                             parameters.dt_ratio);
+  EquilibriumCriterion final_criterion = o.relaxation;
+  final_criterion.max_time_ratio = o.final_relaxation_ratio;
+  final_criterion.check_interval_ratio =
+      std::min(final_criterion.check_interval_ratio, 0.25 * o.final_relaxation_ratio);
+  out.relaxation = relax_to_equilibrium(sim, final_criterion, stage_observer("final relaxation"));
+  spdlog::info("compacted packing: final relaxation {:.0f} t_s (converged: {}), void ratio {:.4f}, "
+               "{} contacts",
+               out.relaxation.duration / ts, out.relaxation.converged, sim.void_ratio(),
+               sim.contact_count());
+  return out;
 }
 
 double interior_void_ratio(const Simulation& sim, double margin) {

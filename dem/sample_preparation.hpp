@@ -113,6 +113,56 @@ PreparedSample prepare_sample(const DemParameters& parameters,
                               const PreparationObserver& observer = {},
                               RunCheckpoint* checkpoint = nullptr);
 
+/// Options of compacted_packing.
+struct CompactionOptions {
+  int nx = 20, ny = 20;              ///< lattice of the Voronoi generators: nx ny polygons
+  std::uint64_t seed = 1;            ///< seed of the generators and the orientations
+  double confining_pressure = 16e3;  ///< p_c [Pa]
+  /// Factor by which the tiling is spread apart before the cells are turned (the room they
+  /// need: at 1.25 about 7 % of the cells find no free orientation in 16 tries).
+  double spread = 1.25;
+  double compaction_friction = 0.0;  ///< mu during the compaction (the model's mu after it)
+  double largest_increment = 1e-3;   ///< largest homogeneous compression of one increment
+  int steps_per_increment = 20;      ///< dynamics after each increment
+  double target_void_ratio = 0.22;   ///< of the frame (Simulation::void_ratio) after compaction
+  double longest_pause = 2000.0;     ///< longest wait for the pressure to decay to p_c [t_s]
+  double stress_ramp = 50.0;         ///< the walls' ramp to p_c after the pause [t_s]
+  /// Control parameters of the compaction and first relaxation (as prepare_sample's).
+  double preparation_alpha1 = 1.0;
+  double preparation_alpha2 = 1.0;
+  double preparation_dt_ratio = 0.01;
+  /// Relaxation after the ramp: until the frame's strain rate is below 1e-5 per t_s with
+  /// the walls within 1 % of p_c, or 300 t_s.
+  EquilibriumCriterion relaxation{1e-2, 1e-2, 1e-2, 5.0, 300.0, 1e-5};
+  double final_relaxation_ratio = 20.0;  ///< longest final relaxation at the model's dt / t_s
+  int threads = 1;
+};
+
+/// What compacted_packing made.
+struct CompactedPacking {
+  Simulation simulation;  ///< at rest at p_c, the model's parameters, stress-controlled walls
+  int unturned = 0;       ///< cells that kept the tiling's orientation
+  int increments = 0;     ///< homogeneous compressions of the compaction
+  double void_ratio_after_compaction = 0.0;
+  RelaxationResult relaxation;  ///< of the final relaxation
+};
+
+/// A dense relaxed packing of nx ny Voronoi cells in a number of steps that does not grow
+/// with its size (6-9 10^4 steps): for benchmarks and large samples, where the paper's
+/// procedure (prepare_sample) takes hours, because its consolidation under gravity and its
+/// wall cycles must carry the compaction across the whole sample.
+///  1. The tiling spread apart by `spread`, every cell turned at random where it has room.
+///  2. Homogeneous compressions of the frame (Simulation::compress_affinely) with a few
+///     frictionless steps after each, to the target void ratio; a pause between the fixed
+///     walls until the impacts' pressure has decayed to p_c in the bulk and at the walls.
+///  3. The model's friction, the walls ramped to p_c under stress control, relaxation until
+///     the frame stops; the model's control parameters and a final relaxation.
+/// At 16 kPa: frame void ratio ~0.20-0.21, coordination 3.5-3.7
+/// (the paper's procedure: 0.22 and 4.1 at N = 400, after its densification cycles); docs/
+/// dem-engine.md, "Compacted packings". InputError for bad options, naming the option.
+CompactedPacking compacted_packing(const DemParameters& parameters, const CompactionOptions& options,
+                                   const PreparationObserver& observer = {});
+
 /// The void ratio of the paper's definition, nu = V_t / (V_f - V_0) - 1, over the window of
 /// the frame shrunk by `margin` ell on every side: V_t the window's area, V_f the polygons'
 /// area inside it (each polygon clipped to the window exactly), V_0 the overlap area of the

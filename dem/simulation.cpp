@@ -266,6 +266,27 @@ void Simulation::stop_motion() {
   }
 }
 
+void Simulation::compress_affinely(double strain) {
+  if (!(std::abs(strain) < 0.1))
+    throw InputError(describe_bad_value("compress_affinely", "strain", "a fraction in (-0.1, 0.1)",
+                                        num(strain)));
+  const double cx = 0.5 * (walls_.position(kLeftWall) + walls_.position(kRightWall));
+  const double cy = 0.5 * (walls_.position(kBottomWall) + walls_.position(kTopWall));
+  const double keep = 1.0 - strain;
+  std::vector<double>& x = particles_.r(0);
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    x[3 * k] = cx + keep * (x[3 * k] - cx);
+    x[3 * k + 1] = cy + keep * (x[3 * k + 1] - cy);
+  }
+  std::vector<double>& w = walls_.r(0);
+  for (const int side : {kLeftWall, kRightWall})
+    w[static_cast<std::size_t>(side)] = cx + keep * (w[static_cast<std::size_t>(side)] - cx);
+  for (const int side : {kBottomWall, kTopWall})
+    w[static_cast<std::size_t>(side)] = cy + keep * (w[static_cast<std::size_t>(side)] - cy);
+  // The broad phase notices the moved centroids at the next step (its skin test) and the
+  // contacts' topology hints and certificates are checked against the new poses there.
+}
+
 // ------------------------------------------------------------------------------------------
 // Observers
 // ------------------------------------------------------------------------------------------

@@ -157,6 +157,12 @@ class Simulation {
   void set_control_parameters(double alpha1, double alpha2, double alpha3, double dt_ratio);
   /// Sets every particle and wall velocity (and higher derivative) to zero.
   void stop_motion();
+  /// Moves every centroid (supports too) and the four walls towards the centre of the
+  /// frame by the fraction `strain` of their distance from it, x <- c + (1 - strain)(x - c):
+  /// a homogeneous compression in one jump, shapes, orientations and rates unchanged. What
+  /// compacts a large packing without the walls pushing the grains across the whole sample
+  /// (compacted_packing, dem/sample_preparation.hpp). |strain| < 0.1 (InputError otherwise).
+  void compress_affinely(double strain);
 
   // --- observing --------------------------------------------------------------------------
   const DemParameters& parameters() const { return params_; }

@@ -21,8 +21,8 @@ if [ "${SOILPROBE_PGO:-0}" = 1 ]; then
   configure "$@" -DSOILPROBE_PGO=generate
   cmake --build "$build" -j "$jobs" --target soilprobe-bench
   rm -rf "$build/pgo-profile"
-  echo "build.sh: training the DEM library's profile (BM_DemStep at N = 400 and 1600)"
-  "$build/bin/soilprobe-bench" --benchmark_filter='BM_DemStep(Sample)?/(N:(400|1600)/)?threads:1/' \
+  echo "build.sh: training the DEM library's profile (BM_DemStep and BM_DemStepTiling at N = 400 and 1600)"
+  "$build/bin/soilprobe-bench" --benchmark_filter='BM_DemStep(Sample|Tiling)?/(N:(400|1600)/)?threads:1/' \
     --benchmark_min_time=0.3 > "$build/pgo-training.txt"
   configure "$@" -DSOILPROBE_PGO=use
   # No cached object compiled against an older profile may be reused: compile them afresh.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -92,6 +93,89 @@ TEST(InteriorVoidRatio, IsZeroInsideAVoronoiTilingAndNamesAnEmptyWindow) {
     FAIL() << "a margin of 7 ell leaves no window in a 12 x 12 sample";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("margin"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CompressAffinely, MovesCentroidsAndWallsTowardsTheFrameCentreAndNothingElse) {
+  DemParameters params;
+  Simulation sim = compressed_tiling(params, 6, 6, 3, 0.0);
+  sim.step();  // some motion: the rates must survive the compression unchanged
+  const Simulation before = sim;
+  const double cx = 0.5 * (sim.wall_position(kLeftWall) + sim.wall_position(kRightWall));
+  const double cy = 0.5 * (sim.wall_position(kBottomWall) + sim.wall_position(kTopWall));
+  const double e = 0.01;
+  sim.compress_affinely(e);
+  for (int k = 0; k < sim.size(); ++k) {
+    const Eigen::Vector2d x0 = before.position(k), x1 = sim.position(k);
+    EXPECT_NEAR(x1.x(), cx + (1 - e) * (x0.x() - cx), 1e-15);
+    EXPECT_NEAR(x1.y(), cy + (1 - e) * (x0.y() - cy), 1e-15);
+    EXPECT_EQ(sim.angle(k), before.angle(k));
+    EXPECT_EQ(sim.velocity(k), before.velocity(k));
+    EXPECT_EQ(sim.angular_velocity(k), before.angular_velocity(k));
+  }
+  EXPECT_NEAR(sim.width(), (1 - e) * before.width(), 1e-15);
+  EXPECT_NEAR(sim.height(), (1 - e) * before.height(), 1e-15);
+  for (int w = 0; w < 4; ++w) EXPECT_EQ(sim.wall_velocity(w), before.wall_velocity(w));
+  for (const double bad : {0.1, -0.2, std::nan("")}) {
+    try {
+      sim.compress_affinely(bad);
+      FAIL() << "strain " << bad << " accepted";
+    } catch (const InputError& err) {
+      EXPECT_NE(std::string(err.what()).find("strain"), std::string::npos) << err.what();
+    }
+  }
+}
+
+TEST(CompressAffinely, TheCompressedTilingIsTheTilingCompressed) {
+  // compressed_tiling moves the centroids towards the tiling's centre, compress_affinely
+  // towards the frame's: the relative positions are the same, so are the overlaps that the
+  // next step finds (the broad phase must notice the moved centroids).
+  DemParameters params;
+  Simulation pressed = compressed_tiling(params, 8, 8, 5, 0.002);
+  Simulation tiling = compressed_tiling(params, 8, 8, 5, 0.0);
+  tiling.step();
+  EXPECT_EQ(tiling.contact_count(), 0);
+  tiling.compress_affinely(0.002);
+  pressed.step();
+  tiling.step();
+  ASSERT_GT(pressed.contact_count(), 150);
+  EXPECT_EQ(tiling.contact_count(), pressed.contact_count());
+  EXPECT_NEAR(tiling.overlap_area(), pressed.overlap_area(), 1e-9 * pressed.overlap_area());
+}
+
+TEST(CompactedPacking, IsDenseAndRelaxedAndItsCompactionDoesNotGrowWithTheSize) {
+  DemParameters params;
+  CompactionOptions o;
+  int increments[2] = {0, 0};
+  for (int size = 0; size < 2; ++size) {
+    o.nx = o.ny = size == 0 ? 10 : 20;
+    const CompactedPacking packing = compacted_packing(params, o);
+    const Simulation& sim = packing.simulation;
+    increments[size] = packing.increments;
+    SCOPED_TRACE("n = " + std::to_string(sim.size()));
+    EXPECT_TRUE(packing.relaxation.converged);
+    // Dense (the paper's sample: 0.22) and a frictional contact network above isostaticity
+    // (coordination 3), in equilibrium at p_c.
+    EXPECT_GT(sim.void_ratio(), 0.15);
+    EXPECT_LT(sim.void_ratio(), 0.26);
+    const double coordination = 2.0 * sim.contact_count() / sim.size();
+    EXPECT_GT(coordination, 3.2);
+    EXPECT_LT(coordination, 4.5);
+    EXPECT_LT(sim.equilibrium().unbalanced_ratio(), 0.05);
+    EXPECT_NEAR(sim.wall_stress(Axis::X), o.confining_pressure, 0.02 * o.confining_pressure);
+    EXPECT_NEAR(sim.wall_stress(Axis::Y), o.confining_pressure, 0.02 * o.confining_pressure);
+    EXPECT_EQ(sim.parameters().mu, params.mu);
+    EXPECT_EQ(sim.dt(), params.dt());
+    EXPECT_LT(packing.unturned, sim.size() / 5);
+  }
+  // Four times the grains, not more increments: the compaction is homogeneous.
+  EXPECT_LT(increments[1], 1.3 * increments[0]);
+  o.nx = 1;
+  try {
+    (void)compacted_packing(params, o);
+    FAIL() << "nx = 1 accepted";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("nx"), std::string::npos) << err.what();
   }
 }
 
