@@ -137,9 +137,9 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
 
   // 1. The Voronoi tiling spread apart from its centre by the factor `spread`; in random
   // order every cell turned by a random angle at which it overlaps none of its neighbours
-  // (up to 16 tries; a cell that finds none keeps its orientation, at which it cannot
-  // overlap: spreading a tiling moves every cell away from each neighbour across their
-  // shared edge).
+  // as they are placed now (up to 16 tries; a cell that finds none keeps the tiling's
+  // orientation). The spread tiling has no overlap (spreading moves every cell away from
+  // each neighbour across their shared edge) and every accepted turn keeps it so.
   const auto cells = periodic_voronoi_cells(o.nx, o.ny, ell, o.seed);
   const std::size_t n = cells.size();
   std::vector<PolygonShape> shapes;

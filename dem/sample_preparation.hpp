@@ -22,6 +22,10 @@
 //
 // Preparation need not be quasi-static (only the end state matters): the cycles use a
 // period t0 = cycle_period_ratio t_s much shorter than the alpha4 of the experiments.
+//
+// compacted_packing is the quick way for large packings (benchmarks): homogeneous
+// compressions of the spread tiling instead of gravity and cycles, a number of steps that
+// does not grow with the size.
 #pragma once
 
 #include <cstdint>
@@ -140,7 +144,7 @@ struct CompactionOptions {
 
 /// What compacted_packing made.
 struct CompactedPacking {
-  Simulation simulation;  ///< at rest at p_c, the model's parameters, stress-controlled walls
+  Simulation simulation;  ///< at p_c, the model's parameters, stress-controlled walls
   int unturned = 0;       ///< cells that kept the tiling's orientation
   int increments = 0;     ///< homogeneous compressions of the compaction
   double void_ratio_after_compaction = 0.0;
@@ -157,9 +161,10 @@ struct CompactedPacking {
 ///     walls until the impacts' pressure has decayed to p_c in the bulk and at the walls.
 ///  3. The model's friction, the walls ramped to p_c under stress control, relaxation until
 ///     the frame stops; the model's control parameters and a final relaxation.
-/// At 16 kPa: frame void ratio ~0.20-0.21, coordination 3.5-3.7
-/// (the paper's procedure: 0.22 and 4.1 at N = 400, after its densification cycles); docs/
-/// dem-engine.md, "Compacted packings". InputError for bad options, naming the option.
+/// At 16 kPa: frame void ratio 0.207 (N = 400) to 0.211 (25 600), coordination 3.65 to 3.12
+/// (the paper's procedure: 0.22 and 4.1 at N = 400, after its densification cycles); from
+/// N ~ 6 400 on the frame still creeps when the relaxations end (relaxation.converged false;
+/// docs/dem-engine.md, "Compacted packings"). InputError for bad options, naming the option.
 CompactedPacking compacted_packing(const DemParameters& parameters, const CompactionOptions& options,
                                    const PreparationObserver& observer = {});
 
