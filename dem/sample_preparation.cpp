@@ -23,6 +23,22 @@ void check_option(bool ok, const char* key, const std::string& expected, double 
     throw InputError(describe_bad_value("sample preparation", key, expected, std::to_string(got)));
 }
 
+// The preparation's observer as a relaxation's or a ramp's, with the stage's name.
+StepObserver staged(const PreparationObserver& observer, const char* stage) {
+  if (!observer) return {};
+  return [&observer, stage](const Simulation& s) { observer(stage, s); };
+}
+
+// The criterion of a final relaxation at the model's dt: `criterion`, at most `longest` t_s,
+// checked at least four times.
+EquilibriumCriterion final_relaxation_criterion(const EquilibriumCriterion& criterion,
+                                                double longest) {
+  EquilibriumCriterion c = criterion;
+  c.max_time_ratio = longest;
+  c.check_interval_ratio = std::min(c.check_interval_ratio, 0.25 * longest);
+  return c;
+}
+
 }  // namespace
 
 Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::uint64_t seed,
@@ -85,9 +101,9 @@ Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::
 namespace {
 
 // The mean compressive stress the contacts between grains carry, sum f . l / (2 W H), l the
-// branch vector x_j - x_i (the wall contacts left out). Unlike the stress from the net forces
-// on the grains (sample_average_stress) it has no inertial part: a packing in motion, as
-// during a compaction, reads the load its contact network carries.
+// branch vector x_j - x_i: sample_average_stress (dem/rve.hpp) without its wall loads. The
+// compaction's pause judges the bulk and the layer along the walls separately (the walls by
+// their own stresses), and the wall loads would mix that layer into the bulk's reading.
 double contact_pressure(const Simulation& sim) {
   double sum = 0.0;
   for (const auto& c : sim.contacts())
@@ -130,10 +146,6 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
   prep.alpha2 = std::max(parameters.alpha2, o.preparation_alpha2);
   prep.dt_ratio = o.preparation_dt_ratio;
   prep.validate("compacted packing (preparation_alpha1, preparation_alpha2, preparation_dt_ratio)");
-  auto stage_observer = [&](const char* stage) -> StepObserver {
-    if (!observer) return {};
-    return [&observer, stage](const Simulation& s) { observer(stage, s); };
-  };
 
   // 1. The Voronoi tiling spread apart from its centre by the factor `spread`; in random
   // order every cell turned by a random angle at which it overlaps none of its neighbours
@@ -209,9 +221,9 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
   // not grow with the size of the packing. The compaction is fast, and leaves the packing
   // jammed by its impacts at many times p_c.
   sim.set_friction(o.compaction_friction);
-  while (sim.void_ratio() > o.target_void_ratio) {
+  for (double nu = sim.void_ratio(); nu > o.target_void_ratio; nu = sim.void_ratio()) {
     // Half the strain that would bring W H to the target, the overlaps as they are.
-    const double to_target = 0.5 * (sim.void_ratio() - o.target_void_ratio) / (1.0 + sim.void_ratio());
+    const double to_target = 0.5 * (nu - o.target_void_ratio) / (1.0 + nu);
     sim.compress_affinely(std::min(o.largest_increment, to_target + 1e-9));
     sim.advance(o.steps_per_increment);
     ++out.increments;
@@ -249,17 +261,15 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
   // keep the kinetic ratio high long after the contact network has settled); then the
   // model's own control parameters and a short final relaxation by the same criterion.
   sim.set_friction(parameters.mu);
-  smooth_stress_ramp(sim, pc, pc, o.stress_ramp * ts, stage_observer("stress ramp"));
-  RelaxationResult r = relax_to_equilibrium(sim, o.relaxation, stage_observer("relaxation"));
+  smooth_stress_ramp(sim, pc, pc, o.stress_ramp * ts, staged(observer, "stress ramp"));
+  RelaxationResult r = relax_to_equilibrium(sim, o.relaxation, staged(observer, "relaxation"));
   spdlog::info("compacted packing: relaxed in {:.0f} t_s (converged: {}), void ratio {:.4f}",
                r.duration / ts, r.converged, sim.void_ratio());
   sim.set_control_parameters(parameters.alpha1, parameters.alpha2, parameters.alpha3,
                              parameters.dt_ratio);
-  EquilibriumCriterion final_criterion = o.relaxation;
-  final_criterion.max_time_ratio = o.final_relaxation_ratio;
-  final_criterion.check_interval_ratio =
-      std::min(final_criterion.check_interval_ratio, 0.25 * o.final_relaxation_ratio);
-  out.relaxation = relax_to_equilibrium(sim, final_criterion, stage_observer("final relaxation"));
+  const EquilibriumCriterion final_criterion =
+      final_relaxation_criterion(o.relaxation, o.final_relaxation_ratio);
+  out.relaxation = relax_to_equilibrium(sim, final_criterion, staged(observer, "final relaxation"));
   spdlog::info("compacted packing: final relaxation {:.0f} t_s (converged: {}), void ratio {:.4f}, "
                "{} contacts",
                out.relaxation.duration / ts, out.relaxation.converged, sim.void_ratio(),
@@ -384,10 +394,6 @@ PreparedSample prepare_sample(const DemParameters& parameters,
   sim.set_threads(o.threads);
   const double ts = parameters.t_s();
   const double pc = o.confining_pressure;
-  auto stage_observer = [&](const char* stage) -> StepObserver {
-    if (!observer) return {};
-    return [&observer, stage](const Simulation& s) { observer(stage, s); };
-  };
 
   spdlog::info("sample: {} polygons, {}", sim.size(), parameters.dimensionless_summary(pc));
 
@@ -447,7 +453,7 @@ PreparedSample prepare_sample(const DemParameters& parameters,
       resume.at_check = [&, stage](const Simulation& state, const RelaxationClock& clock) {
         checkpoint->maybe_save(state, [&] { return progress(stage, &clock); });
       };
-    return relax_to_equilibrium(sim, criterion, stage_observer(name), resume);
+    return relax_to_equilibrium(sim, criterion, staged(observer, name), resume);
   };
 
   // 3. Consolidation under central gravity and the walls at p_c.
@@ -470,7 +476,7 @@ PreparedSample prepare_sample(const DemParameters& parameters,
     if (resume_stage < 1) {
       sim.set_gravity(0.0);
       if (o.consolidation_friction >= 0) sim.set_friction(mu);
-      smooth_stress_ramp(sim, pc, pc, 200 * ts, stage_observer("consolidation"));
+      smooth_stress_ramp(sim, pc, pc, 200 * ts, staged(observer, "consolidation"));
     }
     r = relax_stage(1, o.relaxation, "consolidation");
     out.void_ratio_after_consolidation = sim.void_ratio();
@@ -502,7 +508,7 @@ PreparedSample prepare_sample(const DemParameters& parameters,
     }
     if (cycle) {
       for (int c = cycles_done + 1; c <= o.max_cycles; ++c) {
-        advance_observed(sim, t_begin + c * t0, stage_observer("densification"));
+        advance_observed(sim, t_begin + c * t0, staged(observer, "densification"));
         out.history.push_back({c, sim.time(), sim.void_ratio(), interior_void_ratio(sim, o.interior_margin)});
         spdlog::debug("sample: cycle {} void ratio {:.4f}, interior {:.4f}", c, sim.void_ratio(),
                       out.history.back().void_ratio_interior);
@@ -525,14 +531,12 @@ PreparedSample prepare_sample(const DemParameters& parameters,
   // parameters; relax.
   if (resume_stage < 3) {
     sim.set_friction(mu);
-    smooth_stress_ramp(sim, pc, pc, t0, stage_observer("final relaxation"));
+    smooth_stress_ramp(sim, pc, pc, t0, staged(observer, "final relaxation"));
     sim.set_control_parameters(parameters.alpha1, parameters.alpha2, parameters.alpha3,
                                parameters.dt_ratio);
   }
-  EquilibriumCriterion final_criterion = o.relaxation;
-  final_criterion.max_time_ratio = o.final_relaxation_ratio;
-  final_criterion.check_interval_ratio = std::min(final_criterion.check_interval_ratio,
-                                                  0.25 * o.final_relaxation_ratio);
+  const EquilibriumCriterion final_criterion =
+      final_relaxation_criterion(o.relaxation, o.final_relaxation_ratio);
   r = relax_stage(3, final_criterion, "final relaxation");
   out.final_relaxation_converged = r.converged;
   spdlog::info("sample: final relaxation {:.0f} t_s (converged: {}), void ratio {:.4f}, interior {:.4f}",
