@@ -178,17 +178,19 @@ WallLoad wall_load(const Simulation& sim, int k) {
 }
 
 namespace {
-// sum over grains (selected by `member`) of l (x) f from contacts and walls [N].
+// sum over grains (selected by `member`) of l (x) f from the contacts and, with `walls`, the
+// walls [N].
 Eigen::Matrix2d branch_force_moment(const Simulation& sim,
-                                    const std::vector<unsigned char>* member) {
+                                    const std::vector<unsigned char>* member, bool walls = true) {
   auto in = [&](int k) { return member == nullptr || (*member)[static_cast<std::size_t>(k)] != 0; };
   Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
   for (const ContactRecord& c : sim.contacts()) {
     if (in(c.i)) m += (c.point - sim.position(c.i)) * (-c.force_on_j).transpose();
     if (in(c.j)) m += (c.point - sim.position(c.j)) * c.force_on_j.transpose();
   }
-  for (int k = 0; k < sim.size(); ++k)
-    if (in(k)) m += wall_load(sim, k).moment;
+  if (walls)
+    for (int k = 0; k < sim.size(); ++k)
+      if (in(k)) m += wall_load(sim, k).moment;
   return m;
 }
 }  // namespace
@@ -212,6 +214,10 @@ Eigen::Matrix2d Rve::stress(const Simulation& sim) const {
 
 Eigen::Matrix2d sample_average_stress(const Simulation& sim) {
   return branch_force_moment(sim, nullptr) / (sim.width() * sim.height());
+}
+
+Eigen::Matrix2d contact_stress(const Simulation& sim) {
+  return branch_force_moment(sim, nullptr, false) / (sim.width() * sim.height());
 }
 
 Eigen::Matrix2d wall_stress_tensor(const Simulation& sim) {

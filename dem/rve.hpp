@@ -118,6 +118,10 @@ WallLoad wall_load(const Simulation& sim, int k);
 /// In equilibrium it equals the wall stress (tests/dem_experiments/test_rve.cpp).
 Eigen::Matrix2d sample_average_stress(const Simulation& sim);
 
+/// The part of sample_average_stress the contacts between grains carry (no wall loads): the
+/// stress of the bulk, without the layer along the walls [Pa].
+Eigen::Matrix2d contact_stress(const Simulation& sim);
+
 /// The stress the walls exert: diag(-sigma_x, -sigma_y) from wall_stress() (tension-positive).
 Eigen::Matrix2d wall_stress_tensor(const Simulation& sim);
 

@@ -13,6 +13,7 @@
 #include "common/log.hpp"
 #include "dem/convex_overlap.hpp"
 #include "dem/random.hpp"
+#include "dem/rve.hpp"
 
 namespace soilprobe::dem {
 
@@ -98,21 +99,6 @@ Simulation loose_assembly(const DemParameters& parameters, int nx, int ny, std::
   return Simulation(parameters, std::move(placed_shapes), x, phi, lo, hi);
 }
 
-namespace {
-
-// The mean compressive stress the contacts between grains carry, sum f . l / (2 W H), l the
-// branch vector x_j - x_i: sample_average_stress (dem/rve.hpp) without its wall loads. The
-// compaction's pause judges the bulk and the layer along the walls separately (the walls by
-// their own stresses), and the wall loads would mix that layer into the bulk's reading.
-double contact_pressure(const Simulation& sim) {
-  double sum = 0.0;
-  for (const auto& c : sim.contacts())
-    sum += c.force_on_j.dot(sim.position(c.j) - sim.position(c.i));
-  return 0.5 * sum / (sim.width() * sim.height());
-}
-
-}  // namespace
-
 CompactedPacking compacted_packing(const DemParameters& parameters, const CompactionOptions& o,
                                    const PreparationObserver& observer) {
   parameters.validate();
@@ -171,6 +157,9 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
     for (const auto& q : shapes[k].vertices) v.push_back(x[k] + rot * q);
     return v;
   };
+  // Every cell as placed now (updated when it turns).
+  std::vector<std::vector<Eigen::Vector2d>> world(n);
+  for (std::size_t k = 0; k < n; ++k) world[k] = placed(k, 0.0);
   Random rng(o.seed ^ 0xc2b2ae3d27d4eb4fULL);
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -189,21 +178,21 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
           const std::size_t m = static_cast<std::size_t>(my * o.nx + mx);
           const double reach = shapes[k].bounding_radius + shapes[m].bounding_radius;
           if (m == k || (x[m] - x[k]).squaredNorm() >= reach * reach) continue;
-          const auto vm = placed(m, phi[m]);
+          const auto& vm = world[m];
           free = !(convex_overlap(vk.data(), static_cast<int>(vk.size()), vm.data(),
                                   static_cast<int>(vm.size()))
                        .area > 0.0);
         }
-      if (free) phi[k] = angle, turned = true;
+      if (free) phi[k] = angle, world[k] = vk, turned = true;
     }
     unturned += !turned;
   }
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (std::size_t k = 0; k < n; ++k)
-    for (const auto& v : placed(k, phi[k])) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  for (const auto& cell : world)
+    for (const auto& v : cell) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   const Eigen::Vector2d margin = Eigen::Vector2d::Constant(0.01 * ell);
-  CompactedPacking out{Simulation(prep, std::move(shapes), x, phi, lo - margin, hi + margin), 0, 0, 0.0, {}};
-  out.unturned = unturned;
+  CompactedPacking out{Simulation(prep, std::move(shapes), x, phi, lo - margin, hi + margin),
+                       unturned, 0, 0.0, {}};
   Simulation& sim = out.simulation;
   sim.set_threads(o.threads);
   sim.set_axis_control(Axis::X, AxisControl::displacement(0.0));
@@ -245,15 +234,19 @@ CompactedPacking compacted_packing(const DemParameters& parameters, const Compac
   // from the outside, which at large sizes takes longer than the relaxation allows.
   const auto check_steps = static_cast<std::int64_t>(std::ceil(5.0 / prep.dt_ratio));
   const double t_pause = sim.time();
+  // The bulk's mean compressive stress, from the contacts between grains alone (the wall
+  // loads would mix the layer along the walls into it; the walls are judged by their own
+  // stresses).
+  auto contact_pressure = [&] { return -0.5 * contact_stress(sim).trace(); };
   auto highest_pressure = [&] {
-    return std::max({contact_pressure(sim), sim.wall_stress(Axis::X), sim.wall_stress(Axis::Y)});
+    return std::max({contact_pressure(), sim.wall_stress(Axis::X), sim.wall_stress(Axis::Y)});
   };
   while (highest_pressure() > pc && sim.time() - t_pause < o.longest_pause * ts) {
     sim.advance(check_steps);
     if (observer) observer("pause", sim);
   }
   spdlog::info("compacted packing: contact pressure {:.0f} Pa, walls {:.0f} and {:.0f} Pa after {:.0f} t_s",
-               contact_pressure(sim), sim.wall_stress(Axis::X), sim.wall_stress(Axis::Y),
+               contact_pressure(), sim.wall_stress(Axis::X), sim.wall_stress(Axis::Y),
                (sim.time() - t_pause) / ts);
 
   // 3. The model's friction, the walls under stress control ramped from what they feel to

@@ -10,6 +10,7 @@
 #include "common/error.hpp"
 #include "common/result_files.hpp"
 #include "dem/convex_overlap.hpp"
+#include "dem/rve.hpp"
 #include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
 
@@ -143,13 +144,27 @@ TEST(CompressAffinely, TheCompressedTilingIsTheTilingCompressed) {
   EXPECT_NEAR(tiling.overlap_area(), pressed.overlap_area(), 1e-9 * pressed.overlap_area());
 }
 
+namespace {
+
+// The 10 x 10 compacted packing of the default options, made once per binary (seconds).
+const CompactedPacking& compacted_10x10() {
+  static const CompactedPacking packing = [] {
+    CompactionOptions o;
+    o.nx = o.ny = 10;
+    return compacted_packing(DemParameters{}, o);
+  }();
+  return packing;
+}
+
+}  // namespace
+
 TEST(CompactedPacking, IsDenseAndRelaxedAndItsCompactionDoesNotGrowWithTheSize) {
   DemParameters params;
   CompactionOptions o;
   int increments[2] = {0, 0};
   for (int size = 0; size < 2; ++size) {
     o.nx = o.ny = size == 0 ? 10 : 20;
-    const CompactedPacking packing = compacted_packing(params, o);
+    const CompactedPacking packing = size == 0 ? compacted_10x10() : compacted_packing(params, o);
     const Simulation& sim = packing.simulation;
     increments[size] = packing.increments;
     SCOPED_TRACE("n = " + std::to_string(sim.size()));
@@ -177,6 +192,28 @@ TEST(CompactedPacking, IsDenseAndRelaxedAndItsCompactionDoesNotGrowWithTheSize) 
   } catch (const InputError& err) {
     EXPECT_NE(std::string(err.what()).find("nx"), std::string::npos) << err.what();
   }
+}
+
+// contact_stress (dem/rve.hpp), what the compaction's pause reads: the averaged stress
+// without the wall loads, whose trace is the branch-vector sum sum f . (x_j - x_i).
+TEST(ContactStress, IsTheAveragedStressWithoutTheWallLoadsAndCarriesMostOfIt) {
+  const Simulation& sim = compacted_10x10().simulation;
+  const double area = sim.width() * sim.height();
+  const Eigen::Matrix2d c = contact_stress(sim);
+  Eigen::Matrix2d walls = Eigen::Matrix2d::Zero();
+  for (int k = 0; k < sim.size(); ++k) walls += wall_load(sim, k).moment;
+  const double p = CompactionOptions{}.confining_pressure;
+  EXPECT_LT((c + walls / area - sample_average_stress(sim)).cwiseAbs().maxCoeff(), 1e-9 * p);
+  double branch_sum = 0.0;
+  for (const ContactRecord& r : sim.contacts())
+    branch_sum += r.force_on_j.dot(sim.position(r.j) - sim.position(r.i));
+  const double bulk = -0.5 * c.trace();
+  EXPECT_NEAR(bulk, 0.5 * branch_sum / area, 1e-9 * p);
+  std::printf("[ measured ] 10 x 10 at p_c = %.0f Pa: the contacts carry %.0f Pa\n", p, bulk);
+  // In equilibrium at p_c the whole averaged stress is p_c; the layer along the walls takes
+  // a part of it (a 10 x 10 packing: a third of its grains touch a wall).
+  EXPECT_GT(bulk, 0.5 * p);
+  EXPECT_LT(bulk, p);
 }
 
 TEST(SampleCommand, QuickRunWritesSampleJsonStateAndVtk) {
