@@ -147,6 +147,66 @@ void BM_ConvexOverlapMiss(benchmark::State& state) {
 }
 BENCHMARK(BM_ConvexOverlapMiss);
 
+// Candidates that stay apart: the pairs of the same Voronoi cells whose bounding boxes overlap
+// but whose polygons do not (neighbours-of-neighbours, and neighbours pulled apart by up to
+// 3 % of ell), evaluated as the DEM step does (bounds precomputed). `hints:1` keeps each pair's
+// separating-edge hint from call to call, as the step does; `hints:0` clears it before every
+// call, so each pair takes the clip (bounding circle, cuts until empty) and the search for a
+// separating line. Counters: the share of pairs whose hint is an edge of a (kSeparatingEdgeOfA
+// + k) and of pairs without one.
+void BM_ConvexOverlapApart(benchmark::State& state) {
+  namespace dem = soilprobe::dem;
+  static const ContactSet apart = [] {
+    ContactSet s;
+    const auto cells = dem::periodic_voronoi_cells(20, 20, 1.0, 1);
+    dem::Random rng(3);
+    std::vector<PolygonShape> shapes;
+    std::vector<V> centres(cells.size());
+    for (std::size_t k = 0; k < cells.size(); ++k) shapes.push_back(dem::make_polygon_shape(cells[k], &centres[k]));
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      for (std::size_t j = i + 1; j < cells.size(); ++j) {
+        if ((centres[i] - centres[j]).norm() > 2.2) continue;
+        std::vector<V> a(shapes[i].size()), b(shapes[j].size());
+        const V d = (centres[j] - centres[i]).normalized() * rng.uniform(-0.03, 0.03);
+        dem::place_vertices(shapes[i], centres[i], rng.uniform(-0.05, 0.05), a.data());
+        dem::place_vertices(shapes[j], centres[j] - d, rng.uniform(-0.05, 0.05), b.data());
+        const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
+        const dem::PolygonBounds ba = dem::polygon_bounds(a.data(), na), bb = dem::polygon_bounds(b.data(), nb);
+        const bool boxes_meet = ba.lo_x < bb.hi_x && bb.lo_x < ba.hi_x && ba.lo_y < bb.hi_y && bb.lo_y < ba.hi_y;
+        if (boxes_meet && !(dem::convex_overlap(a.data(), na, b.data(), nb).area > 0.0)) {
+          s.a.push_back(a);
+          s.b.push_back(b);
+        }
+      }
+    }
+    return s;
+  }();
+  const bool keep_hints = state.range(0) != 0;
+  const std::size_t n = apart.a.size();
+  std::vector<dem::PolygonBounds> ba(n), bb(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ba[k] = dem::polygon_bounds(apart.a[k].data(), static_cast<int>(apart.a[k].size()));
+    bb[k] = dem::polygon_bounds(apart.b[k].data(), static_cast<int>(apart.b[k].size()));
+  }
+  std::vector<int> hint(n, -1);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    if (!keep_hints) hint[k] = -1;
+    const auto o = dem::convex_overlap(apart.a[k].data(), static_cast<int>(apart.a[k].size()), ba[k],
+                                       apart.b[k].data(), static_cast<int>(apart.b[k].size()), bb[k],
+                                       &hint[k]);
+    benchmark::DoNotOptimize(o);
+    if (++k == n) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  double on_a = 0, none = 0;
+  for (const int h : hint) on_a += h >= dem::kSeparatingEdgeOfA, none += h < 0;
+  state.counters["pairs"] = static_cast<double>(n);
+  state.counters["hint_on_a"] = on_a / static_cast<double>(n);
+  state.counters["no_hint"] = none / static_cast<double>(n);
+}
+BENCHMARK(BM_ConvexOverlapApart)->Arg(1)->Arg(0)->ArgName("hints");
+
 void BM_PlaceVertices(benchmark::State& state) {
   const auto cells = soilprobe::dem::periodic_voronoi_cells(4, 4, 1.0, 3);
   V c;

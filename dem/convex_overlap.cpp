@@ -558,6 +558,58 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
   return true;
 }
 
+// Whether every vertex of p lies outside the line of edge k of the n-gon q by more than
+// `ulps` ulps of `magnitude` (the larger coordinate magnitude of the two polygons) times the
+// edge's 1-norm length, in the distance formula of clip() (signed distance * |e|, >= 0 inside).
+[[gnu::always_inline]] inline bool outside_edge_line(const Eigen::Vector2d* q, int nq, int k,
+                                                     const Eigen::Vector2d* p, int np,
+                                                     double ulps, double magnitude) {
+  const Eigen::Vector2d& q0 = q[k];
+  const Eigen::Vector2d& q1 = q[next_index(k, nq)];
+  const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
+  const double margin = ulps * DBL_EPSILON * magnitude * (std::abs(ex) + std::abs(ey));
+  double d_max = -std::numeric_limits<double>::infinity();
+  for (int m = 0; m < np; ++m)
+    d_max = std::max(d_max, ex * (p[m].y() - q0.y()) - ey * (p[m].x() - q0.x()));
+  return d_max < -margin;
+}
+
+// The margins of a separating-edge hint, in ulps of the coordinates (times the edge length).
+//
+// An edge of b: every vertex of a outside its line by 2^9 ulps. The running polygon of the
+// clip lies on a's hull up to a few ulps (its vertices are a's or crossings interpolated on
+// the running polygon's edges), so when the clip reaches that edge every vertex is outside
+// and the clip ends empty there, if not earlier.
+//
+// An edge k of a: every vertex of b outside its line by 2^20 ulps. The clip of a by b's
+// half-planes then ends empty as well, but later and for a subtler reason. Every vertex of the
+// running polygon is a vertex of a or a crossing interpolated between two earlier ones, so it
+// lies on a's side of line k up to the rounding of at most 16 interpolations, δ ≲ 10^2 ulps;
+// and once b's edge h has clipped, it lies inside h's line up to the same order (the rounding
+// of the distances that placed the crossing, and of the interpolations after it). A vertex
+// left after every clip would lie within δ of each of b's edge lines, hence within
+// δ / sin(θ/2) of b (θ the sharpest corner of b), and on a's side of line k up to δ:
+// impossible while b is farther than δ (1 + 1/sin(θ/2)) beyond line k. 2^20 ulps covers corners down to ~0.01°
+// (tested on needles, ConvexOverlap.AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip); below that
+// margin the pair is left to the clip.
+//
+// Why edges of a at all: a pair of neighbours-of-neighbours in a packing is often separated
+// only by an edge of a (a corner of b pointing at a's side, so that a straddles both edge
+// lines of b at that corner). With hints on b's edges only, such a pair was clipped until
+// empty at every step: a fifth of the narrow phase's calls in the relaxed packings.
+constexpr double kHintUlpsOnB = 0x1p9, kHintUlpsOnA = 0x1p20;
+
+// A separating edge of a no-contact pair, with the hint's margins, or -1: b's edges first
+// (the cheaper proof), then a's.
+int find_separating_edge(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
+                         double magnitude) {
+  for (int k = 0; k < nb; ++k)
+    if (outside_edge_line(b, nb, k, a, na, kHintUlpsOnB, magnitude)) return k;
+  for (int k = 0; k < na; ++k)
+    if (outside_edge_line(a, na, k, b, nb, kHintUlpsOnA, magnitude)) return kSeparatingEdgeOfA + k;
+  return -1;
+}
+
 ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
                                   const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
                                   Eigen::Vector2d* polygon, int* n_polygon, int* separating_edge,
@@ -597,20 +649,16 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
     *topology = ContactTopology{};
   }
   if (certificate) certificate->clear();
-  // The hint: if every vertex of a lies outside b's edge `hint` by more than any rounding of
-  // the clipping below could move a point (a margin of 2^9 ulps of the coordinates times
-  // the edge length), the full algorithm would end empty at that edge (or earlier), so the
-  // answer is known.
-  if (hint >= 0 && hint < nb) {
-    const Eigen::Vector2d& q0 = b[hint];
-    const Eigen::Vector2d& q1 = b[hint + 1 == nb ? 0 : hint + 1];
-    const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
+  // The hint: if the other polygon lies outside the hinted edge's line by more than any
+  // rounding of the clip below could move a point (kHintUlpsOnB, kHintUlpsOnA), the full
+  // algorithm would end empty, so the answer is known.
+  if (hint >= 0) {
     const double magnitude = std::max(ba.magnitude, bb.magnitude);
-    const double margin = 512.0 * DBL_EPSILON * magnitude * (std::abs(ex) + std::abs(ey));
-    double d_max = -std::numeric_limits<double>::infinity();
-    for (int k = 0; k < na; ++k)
-      d_max = std::max(d_max, ex * (a[k].y() - q0.y()) - ey * (a[k].x() - q0.x()));
-    if (d_max < -margin) {
+    const int k = hint - kSeparatingEdgeOfA;
+    const bool separated =
+        k < 0 ? hint < nb && outside_edge_line(b, nb, hint, a, na, kHintUlpsOnB, magnitude)
+              : k < na && outside_edge_line(a, na, k, b, nb, kHintUlpsOnA, magnitude);
+    if (separated) {
       *separating_edge = hint;
       result.centroid = no_contact_point;
       return result;
@@ -668,6 +716,12 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
     cur->n = na;
   }
   result = area_pass(*cur, a, na, ba, b, nb, bb, polygon, n_polygon);
+  // No contact and no edge of b that separated a before any cut: look for a separating edge
+  // line for the next call (the pair is likely still apart then). The search costs at most
+  // 2 na nb distances, once per pair that comes apart; without it a pair that no edge of b
+  // separates before the first cut would be clipped until empty at every step.
+  if (separating_edge && *separating_edge < 0 && !(result.area > 0.0))
+    *separating_edge = find_separating_edge(a, na, b, nb, std::max(ba.magnitude, bb.magnitude));
   // A contact of two crossings is evaluated from its topology, as the next call will (so the
   // result does not depend on whether the topology was known).
   if (topology && result.n_crossings == 2 && !result.fallback) {

@@ -172,16 +172,21 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
 ///
 /// `separating_edge` (optional) carries temporal coherence between steps: in a dense
 /// packing most broad-phase candidates are neighbours-of-neighbours that stay apart for
-/// many steps, separated by the same edge of b. On entry *separating_edge is a hint, an
-/// edge of b (0..nb-1) that separated the pair at the last call, or -1; if a lies clearly
-/// outside that edge's line (every vertex farther than a rounding-safe margin) the call
-/// returns at once. On exit it is the edge of b that was found to separate the pair, or -1.
+/// many steps, separated by the same edge line. On entry *separating_edge is a hint, the
+/// edge that separated the pair at the last call: an edge k of b (the value k, 0..nb-1), an
+/// edge k of a (kSeparatingEdgeOfA + k), or -1; if the other polygon lies clearly outside
+/// that edge's line (every vertex farther than a rounding-safe margin) the call returns at
+/// once. On exit it is the edge found to separate the pair, or -1 (always -1 for an overlap).
 /// The hint never changes the result: a hint is accepted only where the full algorithm
-/// would certainly end empty at that edge, so results are bit for bit the same with any
-/// hint (and a state restored without hints continues identically).
+/// would certainly end empty, so results are bit for bit the same with any hint (and a state
+/// restored without hints continues identically).
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
                              const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                              int* separating_edge = nullptr);
+
+/// The separating-edge hint kSeparatingEdgeOfA + k names edge k of a (values below it name
+/// the edges of b).
+inline constexpr int kSeparatingEdgeOfA = kMaxPolygonVertices;
 
 /// The DEM's evaluation of a contact: as above, and a contact of two crossings (nearly every
 /// contact of a packing) is evaluated from its topology instead of by clipping.

@@ -229,7 +229,7 @@ class Simulation {
     int i = 0, j = 0;
     double xi = 0.0;           // elastic tangential displacement (the contact's history)
     PairConstants pair;        // 1/L_c and the effective mass, set when the slot is made
-    int separating_edge = -1;  // narrow-phase hint: the edge of j that last separated i
+    int separating_edge = -1;  // narrow-phase hint: the edge (of j or of i) that last separated them
     ContactTopology topology;  // of the overlap at the last step (carried like xi)
   };
   static_assert(sizeof(Slot) == 40, "the slot the pair loop streams through stays 40 B");

@@ -58,6 +58,16 @@ bool same(const ConvexOverlap& x, const ConvexOverlap& y) {
          x.n_crossings == y.n_crossings && x.fallback == y.fallback;
 }
 
+// A failure message: the trial and both polygons to the last digit.
+std::string describe_pair(const std::vector<V>& a, const std::vector<V>& b, int trial) {
+  std::ostringstream o;
+  o.precision(17);
+  o << " trial " << trial << "\na:";
+  for (const V& v : a) o << " (" << v.x() << ", " << v.y() << ")";
+  o << "\nb:";
+  for (const V& v : b) o << " (" << v.x() << ", " << v.y() << ")";
+  return o.str();
+}
 std::vector<V> translated(const std::vector<V>& p, const V& d) {
   std::vector<V> q = p;
   for (auto& v : q) v += d;
@@ -307,7 +317,7 @@ TEST(ConvexOverlap, DegenerateConfigurationsFuzz) {
 // touching configurations where only rounding decides.
 TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) {
   Random rng(20261213);
-  int separated_by_hint = 0, misses = 0;
+  int separated_by_hint = 0, separated_by_a_hint = 0, misses = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     const int na = 3 + static_cast<int>(rng.below(8)), nb = 3 + static_cast<int>(rng.below(8));
     const V ca(rng.uniform(-1, 1), rng.uniform(-1, 1));
@@ -333,14 +343,22 @@ TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) 
     if (plain.area > 0.0) {
       EXPECT_EQ(found, -1) << trial;
     }
-    for (int hint = -1; hint < mb; ++hint) {
+    // Every edge of b, then every edge of a (kSeparatingEdgeOfA + k).
+    std::vector<int> hints = {-1};
+    for (int k = 0; k < mb; ++k) hints.push_back(k);
+    for (int k = 0; k < na; ++k) hints.push_back(kSeparatingEdgeOfA + k);
+    for (const int hint : hints) {
       int h = hint;
       ASSERT_TRUE(same(plain, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &h)))
           << "trial " << trial << " hint " << hint;
-      if (h >= 0 && h == hint) ++separated_by_hint;
-      if (h >= 0) {  // a reported separating edge does separate: a lies outside its line
-        const V q0 = b[static_cast<std::size_t>(h)], q1 = b[static_cast<std::size_t>((h + 1) % mb)];
-        for (const V& v : a) {
+      if (h >= 0 && h == hint) ++(hint < kSeparatingEdgeOfA ? separated_by_hint : separated_by_a_hint);
+      if (h >= 0) {  // a reported separating edge does separate: the other polygon lies outside its line
+        const bool on_a = h >= kSeparatingEdgeOfA;
+        const std::vector<V>& edges = on_a ? a : b;
+        const std::vector<V>& other = on_a ? b : a;
+        const std::size_t k = static_cast<std::size_t>(on_a ? h - kSeparatingEdgeOfA : h);
+        const V q0 = edges[k], q1 = edges[(k + 1) % edges.size()];
+        for (const V& v : other) {
           EXPECT_LE((q1 - q0).x() * (v - q0).y() - (q1 - q0).y() * (v - q0).x(), 0.0);
         }
       }
@@ -348,6 +366,83 @@ TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) 
   }
   EXPECT_GT(misses, 300);
   EXPECT_GT(separated_by_hint, 300);  // the fast path is exercised
+  EXPECT_GT(separated_by_a_hint, 150);  // (measured: 273)
+}
+
+// A pair that only an edge of a separates: a corner of b (a needle or a wedge) points at the
+// middle of a's edge k from outside, so a straddles both edge lines of b at that corner. The
+// full clip of a by b's edges ends empty only after several cuts; the call finds edge k as the
+// separating line (kSeparatingEdgeOfA + k) and the next call, given that hint, returns at once.
+// The hint on an edge of a is accepted at a margin of 2^20 ulps, which the argument in
+// convex_overlap.cpp (kHintUlpsOnA) shows safe for corners down to ~0.01 degrees; here corners
+// from 0.02 to 57 degrees, at gaps from far below to far above that margin and overlaps of
+// rounding size, near the origin and 1e3 and 1e6 away: every hint gives the bits of the full
+// clip, with the roles of a and b swapped too.
+TEST(ConvexOverlap, AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip) {
+  Random rng(20261218);
+  int hinted_on_a = 0, near_the_margin = 0, sharp_at_the_margin = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
+    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
+    const V shift(offset * rng.uniform(0.5, 1.0), offset * rng.uniform(-1.0, -0.5));
+    const int na = 3 + static_cast<int>(rng.below(10));
+    const auto a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+    const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
+    const V p0 = a[static_cast<std::size_t>(k)], p1 = a[static_cast<std::size_t>((k + 1) % na)];
+    const V e = p1 - p0, out = V(e.y(), -e.x()).normalized();
+    // The gap: log-uniform from 1e-17 to 1e-3 of the coordinates' scale (the margin is ~2e-10
+    // of it); one pair in eight overlaps by a gap of rounding size instead.
+    const double scale = 1.0 + offset;
+    double gap = std::pow(10.0, rng.uniform(-17.0, -3.0)) * scale;
+    if (trial % 8 == 0) gap = -rng.uniform(0.0, 1e-13) * scale;
+    const V tip = p0 + e * rng.uniform(0.3, 0.7) + out * gap;
+    // The corner of b at the tip: opening angle from 3e-4 rad to 1 rad, its axis tilted from
+    // the normal by up to a third of the slack to the edge line.
+    const double opening = std::pow(10.0, rng.uniform(-3.5, 0.0));
+    const double tilt = rng.uniform(-1.0, 1.0) * (0.5 * M_PI - 0.5 * opening) / 3.0;
+    const double length = rng.uniform(0.2, 1.0);
+    auto along = [&](double angle) {
+      const double c = std::cos(angle), s = std::sin(angle);
+      return V(c * out.x() - s * out.y(), s * out.x() + c * out.y());
+    };
+    std::vector<V> b = {tip, tip + length * along(tilt + 0.5 * opening),
+                        tip + length * along(tilt - 0.5 * opening)};
+    if (rng.below(2))  // a quadrilateral: a fourth vertex behind the wedge
+      b.insert(b.begin() + 2, tip + 1.5 * length * along(tilt));
+    if (area_of(b) < 0.0) std::reverse(b.begin(), b.end());
+    const int mb = static_cast<int>(b.size());
+
+    const ConvexOverlap full = convex_overlap_full_clip(a.data(), na, b.data(), mb);
+    const PolygonBounds ba = polygon_bounds(a.data(), na), bb = polygon_bounds(b.data(), mb);
+    // The hint's margin as a distance: 2^20 ulps of the larger coordinate magnitude (at least).
+    const double margin = 0x1p20 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+    near_the_margin += gap > 0.5 * margin && gap < 4.0 * margin;
+    int found = -1;
+    ASSERT_TRUE(same(full, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &found)))
+        << describe_pair(a, b, trial);
+    if (found >= kSeparatingEdgeOfA) {
+      ++hinted_on_a;
+      int again = found;  // the next step's call
+      ASSERT_TRUE(same(full, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &again)))
+          << describe_pair(a, b, trial);
+      EXPECT_EQ(again, found) << trial;
+      EXPECT_GT(gap, margin) << trial;  // accepted only outside the margin
+      sharp_at_the_margin += opening < 0.02 && gap < 4.0 * margin;
+    }
+    for (int h0 = -1; h0 < kSeparatingEdgeOfA + na; ++h0) {
+      if (h0 >= mb && h0 < kSeparatingEdgeOfA) continue;
+      int h = h0;
+      ASSERT_TRUE(same(full, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &h)))
+          << "hint " << h0 << describe_pair(a, b, trial);
+    }
+    // Swapped: the separating edge is now one of b's.
+    const ConvexOverlap full_swapped = convex_overlap_full_clip(b.data(), mb, a.data(), na);
+    int h = -1;
+    ASSERT_TRUE(same(full_swapped, convex_overlap(b.data(), mb, bb, a.data(), na, ba, &h))) << trial;
+    ASSERT_TRUE(same(full_swapped, convex_overlap(b.data(), mb, bb, a.data(), na, ba, &h))) << trial;
+  }
+  EXPECT_GT(hinted_on_a, 1200);        // the new hint is a common outcome (measured: 1 808)
+  EXPECT_GT(near_the_margin, 100);     // its margin is probed (measured: 366)
+  EXPECT_GT(sharp_at_the_margin, 30);  // with corners below 1 degree (measured: 104)
 }
 
 // The pairs the exactness and equivalence tests run through, by kind (trial % 7): random
