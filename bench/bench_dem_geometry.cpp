@@ -200,7 +200,10 @@ void BM_ConvexOverlapApart(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   double on_a = 0, none = 0;
-  for (const int h : hint) on_a += h >= dem::kSeparatingEdgeOfA, none += h < 0;
+  for (const int h : hint) {
+    on_a += h >= dem::kSeparatingEdgeOfA;
+    none += h < 0;
+  }
   state.counters["pairs"] = static_cast<double>(n);
   state.counters["hint_on_a"] = on_a / static_cast<double>(n);
   state.counters["no_hint"] = none / static_cast<double>(n);

@@ -589,14 +589,16 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
 // of the distances that placed the crossing, and of the interpolations after it). A vertex
 // left after every clip would lie within δ of each of b's edge lines, hence within
 // δ / sin(θ/2) of b (θ the sharpest corner of b), and on a's side of line k up to δ:
-// impossible while b is farther than δ (1 + 1/sin(θ/2)) beyond line k. 2^20 ulps covers corners down to ~0.01°
-// (tested on needles, ConvexOverlap.AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip); below that
-// margin the pair is left to the clip.
+// impossible while b is farther than δ (1 + 1/sin(θ/2)) beyond line k. 2^20 ulps covers
+// corners down to ~0.01° (tested on needles, ConvexOverlap.AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip);
+// below that margin the pair is left to the clip.
 //
-// Why edges of a at all: a pair of neighbours-of-neighbours in a packing is often separated
-// only by an edge of a (a corner of b pointing at a's side, so that a straddles both edge
-// lines of b at that corner). With hints on b's edges only, such a pair was clipped until
-// empty at every step: a fifth of the narrow phase's calls in the relaxed packings.
+// Why the search and the edges of a: until session 16 the hint was only the edge of b at which
+// the clip ended empty while the running polygon was still a itself. A pair apart whose
+// separating edge of b comes after an edge that cuts a, or that only an edge of a separates (a
+// corner of b pointing at a's side, so that a straddles both edge lines of b at that corner),
+// got no hint and was clipped until empty at every step: 15-21 % of the narrow phase's calls
+// in the relaxed packings (docs/dem-engine.md, Performance, "Session 16").
 constexpr double kHintUlpsOnB = 0x1p9, kHintUlpsOnA = 0x1p20;
 
 // A separating edge of a no-contact pair, with the hint's margins, or -1: b's edges first
@@ -718,8 +720,8 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   result = area_pass(*cur, a, na, ba, b, nb, bb, polygon, n_polygon);
   // No contact and no edge of b that separated a before any cut: look for a separating edge
   // line for the next call (the pair is likely still apart then). The search costs at most
-  // 2 na nb distances, once per pair that comes apart; without it a pair that no edge of b
-  // separates before the first cut would be clipped until empty at every step.
+  // 2 na nb distances, once per pair that comes apart (and at every call of a pair that only
+  // touches, which no line separates by the margins: rare).
   if (separating_edge && *separating_edge < 0 && !(result.area > 0.0))
     *separating_edge = find_separating_edge(a, na, b, nb, std::max(ba.magnitude, bb.magnitude));
   // A contact of two crossings is evaluated from its topology, as the next call will (so the
