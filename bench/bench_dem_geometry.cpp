@@ -22,34 +22,58 @@ struct ContactSet {
   std::vector<std::vector<V>> a, b;
 };
 
-const ContactSet& voronoi_contacts() {
-  static const ContactSet set = [] {
-    ContactSet s;
-    const auto cells = soilprobe::dem::periodic_voronoi_cells(20, 20, 1.0, 1);
-    soilprobe::dem::Random rng(2);
-    std::vector<PolygonShape> shapes;
-    std::vector<V> centres(cells.size());
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      shapes.push_back(soilprobe::dem::make_polygon_shape(cells[k], &centres[k]));
-    }
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      for (std::size_t j = i + 1; j < cells.size(); ++j) {
-        if ((centres[i] - centres[j]).norm() > 1.5) continue;
-        std::vector<V> a(shapes[i].size()), b(shapes[j].size());
-        const V d = (centres[j] - centres[i]).normalized() * rng.uniform(0.005, 0.03);
-        soilprobe::dem::place_vertices(shapes[i], centres[i], rng.uniform(-0.05, 0.05), a.data());
-        soilprobe::dem::place_vertices(shapes[j], centres[j] - d, rng.uniform(-0.05, 0.05), b.data());
-        if (soilprobe::dem::convex_overlap(a.data(), static_cast<int>(a.size()), b.data(),
-                                           static_cast<int>(b.size()))
-                .area > 0.0) {
-          s.a.push_back(a);
-          s.b.push_back(b);
-        }
+// Pairs of the cells of a 20 x 20 Voronoi tiling whose centres lie within `max_distance`:
+// b moved towards a along the centre line by uniform(push_lo, push_hi), both rotated by up to
+// ±0.05 rad; those for which keep(a, b) holds.
+template <class Keep>
+ContactSet voronoi_pairs(double max_distance, double push_lo, double push_hi, std::uint64_t seed,
+                         Keep keep) {
+  ContactSet s;
+  const auto cells = soilprobe::dem::periodic_voronoi_cells(20, 20, 1.0, 1);
+  soilprobe::dem::Random rng(seed);
+  std::vector<PolygonShape> shapes;
+  std::vector<V> centres(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    shapes.push_back(soilprobe::dem::make_polygon_shape(cells[k], &centres[k]));
+  }
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    for (std::size_t j = i + 1; j < cells.size(); ++j) {
+      if ((centres[i] - centres[j]).norm() > max_distance) continue;
+      std::vector<V> a(shapes[i].size()), b(shapes[j].size());
+      const V d = (centres[j] - centres[i]).normalized() * rng.uniform(push_lo, push_hi);
+      soilprobe::dem::place_vertices(shapes[i], centres[i], rng.uniform(-0.05, 0.05), a.data());
+      soilprobe::dem::place_vertices(shapes[j], centres[j] - d, rng.uniform(-0.05, 0.05), b.data());
+      if (keep(a, b)) {
+        s.a.push_back(a);
+        s.b.push_back(b);
       }
     }
-    return s;
-  }();
+  }
+  return s;
+}
+
+bool overlapping(const std::vector<V>& a, const std::vector<V>& b) {
+  return soilprobe::dem::convex_overlap(a.data(), static_cast<int>(a.size()), b.data(),
+                                        static_cast<int>(b.size()))
+             .area > 0.0;
+}
+
+const ContactSet& voronoi_contacts() {
+  static const ContactSet set = voronoi_pairs(1.5, 0.005, 0.03, 2, overlapping);
   return set;
+}
+
+// The bounds of every polygon of a set, as the DEM step precomputes them.
+struct SetBounds {
+  std::vector<soilprobe::dem::PolygonBounds> a, b;
+};
+SetBounds bounds_of(const ContactSet& s) {
+  SetBounds out;
+  for (std::size_t k = 0; k < s.a.size(); ++k) {
+    out.a.push_back(soilprobe::dem::polygon_bounds(s.a[k].data(), static_cast<int>(s.a[k].size())));
+    out.b.push_back(soilprobe::dem::polygon_bounds(s.b[k].data(), static_cast<int>(s.b[k].size())));
+  }
+  return out;
 }
 
 void BM_ConvexOverlap(benchmark::State& state) {
@@ -99,11 +123,9 @@ BENCHMARK(BM_ConvexOverlapShuffled);
 void overlap_dem_path(benchmark::State& state, bool with_topology) {
   const ContactSet& s = voronoi_contacts();
   const std::size_t n = s.a.size();
-  std::vector<soilprobe::dem::PolygonBounds> ba(n), bb(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    ba[k] = soilprobe::dem::polygon_bounds(s.a[k].data(), static_cast<int>(s.a[k].size()));
-    bb[k] = soilprobe::dem::polygon_bounds(s.b[k].data(), static_cast<int>(s.b[k].size()));
-  }
+  const SetBounds bounds = bounds_of(s);
+  const auto& ba = bounds.a;
+  const auto& bb = bounds.b;
   std::vector<int> hint(n, -1);
   std::vector<soilprobe::dem::ContactTopology> topology(n);
   std::size_t k = 0;
@@ -156,38 +178,19 @@ BENCHMARK(BM_ConvexOverlapMiss);
 // + k) and of pairs without one.
 void BM_ConvexOverlapApart(benchmark::State& state) {
   namespace dem = soilprobe::dem;
-  static const ContactSet apart = [] {
-    ContactSet s;
-    const auto cells = dem::periodic_voronoi_cells(20, 20, 1.0, 1);
-    dem::Random rng(3);
-    std::vector<PolygonShape> shapes;
-    std::vector<V> centres(cells.size());
-    for (std::size_t k = 0; k < cells.size(); ++k) shapes.push_back(dem::make_polygon_shape(cells[k], &centres[k]));
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      for (std::size_t j = i + 1; j < cells.size(); ++j) {
-        if ((centres[i] - centres[j]).norm() > 2.2) continue;
-        std::vector<V> a(shapes[i].size()), b(shapes[j].size());
-        const V d = (centres[j] - centres[i]).normalized() * rng.uniform(-0.03, 0.03);
-        dem::place_vertices(shapes[i], centres[i], rng.uniform(-0.05, 0.05), a.data());
-        dem::place_vertices(shapes[j], centres[j] - d, rng.uniform(-0.05, 0.05), b.data());
-        const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
-        const dem::PolygonBounds ba = dem::polygon_bounds(a.data(), na), bb = dem::polygon_bounds(b.data(), nb);
-        const bool boxes_meet = ba.lo_x < bb.hi_x && bb.lo_x < ba.hi_x && ba.lo_y < bb.hi_y && bb.lo_y < ba.hi_y;
-        if (boxes_meet && !(dem::convex_overlap(a.data(), na, b.data(), nb).area > 0.0)) {
-          s.a.push_back(a);
-          s.b.push_back(b);
-        }
-      }
-    }
-    return s;
-  }();
+  static const ContactSet apart =
+      voronoi_pairs(2.2, -0.03, 0.03, 3, [](const std::vector<V>& a, const std::vector<V>& b) {
+        const dem::PolygonBounds ba = dem::polygon_bounds(a.data(), static_cast<int>(a.size()));
+        const dem::PolygonBounds bb = dem::polygon_bounds(b.data(), static_cast<int>(b.size()));
+        const bool boxes_meet =
+            ba.lo_x < bb.hi_x && bb.lo_x < ba.hi_x && ba.lo_y < bb.hi_y && bb.lo_y < ba.hi_y;
+        return boxes_meet && !overlapping(a, b);
+      });
   const bool keep_hints = state.range(0) != 0;
   const std::size_t n = apart.a.size();
-  std::vector<dem::PolygonBounds> ba(n), bb(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    ba[k] = dem::polygon_bounds(apart.a[k].data(), static_cast<int>(apart.a[k].size()));
-    bb[k] = dem::polygon_bounds(apart.b[k].data(), static_cast<int>(apart.b[k].size()));
-  }
+  const SetBounds bounds = bounds_of(apart);
+  const auto& ba = bounds.a;
+  const auto& bb = bounds.b;
   std::vector<int> hint(n, -1);
   std::size_t k = 0;
   for (auto _ : state) {

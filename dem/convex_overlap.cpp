@@ -560,17 +560,13 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
 
 // Whether every vertex of p lies outside the line of edge k of the n-gon q by more than
 // `ulps` ulps of `magnitude` (the larger coordinate magnitude of the two polygons) times the
-// edge's 1-norm length, in the distance formula of clip() (signed distance * |e|, >= 0 inside).
+// edge's 1-norm length, in line_distance (signed distance * |e|, >= 0 inside).
 [[gnu::always_inline]] inline bool outside_edge_line(const Eigen::Vector2d* q, int nq, int k,
                                                      const Eigen::Vector2d* p, int np,
                                                      double ulps, double magnitude) {
-  const Eigen::Vector2d& q0 = q[k];
-  const Eigen::Vector2d& q1 = q[next_index(k, nq)];
-  const double ex = q1.x() - q0.x(), ey = q1.y() - q0.y();
-  const double margin = ulps * DBL_EPSILON * magnitude * (std::abs(ex) + std::abs(ey));
+  const double margin = ulps * DBL_EPSILON * magnitude * l1_distance(q[k], q[next_index(k, nq)]);
   double d_max = -std::numeric_limits<double>::infinity();
-  for (int m = 0; m < np; ++m)
-    d_max = std::max(d_max, ex * (p[m].y() - q0.y()) - ey * (p[m].x() - q0.x()));
+  for (int m = 0; m < np; ++m) d_max = std::max(d_max, line_distance(q, nq, p[m], k));
   return d_max < -margin;
 }
 
@@ -601,14 +597,25 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
 // in the relaxed packings (docs/dem-engine.md, Performance, "Session 16").
 constexpr double kHintUlpsOnB = 0x1p9, kHintUlpsOnA = 0x1p20;
 
-// A separating edge of a no-contact pair, with the hint's margins, or -1: b's edges first
-// (the cheaper proof), then a's.
+// Whether the separating-edge hint `hint` (an edge of b, or kSeparatingEdgeOfA + k for edge k
+// of a) separates the pair with its margin; false for a hint that names no edge.
+[[gnu::always_inline]] inline bool hint_separates(const Eigen::Vector2d* a, int na,
+                                                  const Eigen::Vector2d* b, int nb, int hint,
+                                                  double magnitude) {
+  const int k = hint - kSeparatingEdgeOfA;
+  if (k < 0)
+    return hint >= 0 && hint < nb && outside_edge_line(b, nb, hint, a, na, kHintUlpsOnB, magnitude);
+  return k < na && outside_edge_line(a, na, k, b, nb, kHintUlpsOnA, magnitude);
+}
+
+// A separating edge of a no-contact pair, as a hint that hint_separates accepts, or -1: b's
+// edges first (the smaller margin), then a's.
 int find_separating_edge(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
                          double magnitude) {
   for (int k = 0; k < nb; ++k)
-    if (outside_edge_line(b, nb, k, a, na, kHintUlpsOnB, magnitude)) return k;
+    if (hint_separates(a, na, b, nb, k, magnitude)) return k;
   for (int k = 0; k < na; ++k)
-    if (outside_edge_line(a, na, k, b, nb, kHintUlpsOnA, magnitude)) return kSeparatingEdgeOfA + k;
+    if (hint_separates(a, na, b, nb, kSeparatingEdgeOfA + k, magnitude)) return kSeparatingEdgeOfA + k;
   return -1;
 }
 
@@ -654,17 +661,10 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // The hint: if the other polygon lies outside the hinted edge's line by more than any
   // rounding of the clip below could move a point (kHintUlpsOnB, kHintUlpsOnA), the full
   // algorithm would end empty, so the answer is known.
-  if (hint >= 0) {
-    const double magnitude = std::max(ba.magnitude, bb.magnitude);
-    const int k = hint - kSeparatingEdgeOfA;
-    const bool separated =
-        k < 0 ? hint < nb && outside_edge_line(b, nb, hint, a, na, kHintUlpsOnB, magnitude)
-              : k < na && outside_edge_line(a, na, k, b, nb, kHintUlpsOnA, magnitude);
-    if (separated) {
-      *separating_edge = hint;
-      result.centroid = no_contact_point;
-      return result;
-    }
+  if (hint >= 0 && hint_separates(a, na, b, nb, hint, std::max(ba.magnitude, bb.magnitude))) {
+    *separating_edge = hint;
+    result.centroid = no_contact_point;
+    return result;
   }
   TaggedPolygon buf[2];
   TaggedPolygon* cur = &buf[0];

@@ -58,15 +58,26 @@ bool same(const ConvexOverlap& x, const ConvexOverlap& y) {
          x.n_crossings == y.n_crossings && x.fallback == y.fallback;
 }
 
-// A failure message: the trial and both polygons to the last digit.
-std::string describe_pair(const std::vector<V>& a, const std::vector<V>& b, int trial) {
+// Both polygons to the last digit, for failure messages.
+std::string polygons_text(const std::vector<V>& a, const std::vector<V>& b) {
   std::ostringstream o;
   o.precision(17);
-  o << " trial " << trial << "\na:";
+  o << "\na:";
   for (const V& v : a) o << " (" << v.x() << ", " << v.y() << ")";
   o << "\nb:";
   for (const V& v : b) o << " (" << v.x() << ", " << v.y() << ")";
   return o.str();
+}
+std::string describe_pair(const std::vector<V>& a, const std::vector<V>& b, int trial) {
+  return " trial " + std::to_string(trial) + polygons_text(a, b);
+}
+// Every separating-edge hint of a pair of an na-gon a and an nb-gon b: none (-1), each edge of
+// b (k), each edge of a (kSeparatingEdgeOfA + k).
+std::vector<int> every_hint(int na, int nb) {
+  std::vector<int> hints = {-1};
+  for (int k = 0; k < nb; ++k) hints.push_back(k);
+  for (int k = 0; k < na; ++k) hints.push_back(kSeparatingEdgeOfA + k);
+  return hints;
 }
 std::vector<V> translated(const std::vector<V>& p, const V& d) {
   std::vector<V> q = p;
@@ -343,11 +354,7 @@ TEST(ConvexOverlap, PrecomputedBoundsAndEverySeparatingEdgeHintGiveTheSameBits) 
     if (plain.area > 0.0) {
       EXPECT_EQ(found, -1) << trial;
     }
-    // Every edge of b, then every edge of a (kSeparatingEdgeOfA + k).
-    std::vector<int> hints = {-1};
-    for (int k = 0; k < mb; ++k) hints.push_back(k);
-    for (int k = 0; k < na; ++k) hints.push_back(kSeparatingEdgeOfA + k);
-    for (const int hint : hints) {
+    for (const int hint : every_hint(na, mb)) {
       int h = hint;
       ASSERT_TRUE(same(plain, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &h)))
           << "trial " << trial << " hint " << hint;
@@ -428,8 +435,7 @@ TEST(ConvexOverlap, AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip) {
       EXPECT_GT(gap, margin) << trial;  // accepted only outside the margin
       sharp_at_the_margin += opening < 0.02 && gap < 4.0 * margin;
     }
-    for (int h0 = -1; h0 < kSeparatingEdgeOfA + na; ++h0) {
-      if (h0 >= mb && h0 < kSeparatingEdgeOfA) continue;
+    for (const int h0 : every_hint(na, mb)) {
       int h = h0;
       ASSERT_TRUE(same(full, convex_overlap(a.data(), na, ba, b.data(), mb, bb, &h)))
           << "hint " << h0 << describe_pair(a, b, trial);
@@ -584,11 +590,8 @@ std::string describe(const std::vector<V>& a, const std::vector<V>& b, const Con
     << int(t.b_out) << "): area " << got.area << " vs " << want.area << ", crossings "
     << got.n_crossings << " vs " << want.n_crossings << ", fallback " << got.fallback << " vs "
     << want.fallback << ", line " << got.contact_line.transpose() << " vs "
-    << want.contact_line.transpose() << "\na:";
-  for (const V& v : a) o << " (" << v.x() << ", " << v.y() << ")";
-  o << "\nb:";
-  for (const V& v : b) o << " (" << v.x() << ", " << v.y() << ")";
-  return o.str();
+    << want.contact_line.transpose();
+  return o.str() + polygons_text(a, b);
 }
 
 // The DEM's evaluation from the overlap's topology (convex_overlap with a ContactTopology),
