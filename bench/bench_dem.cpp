@@ -22,6 +22,9 @@
 #include <memory>
 
 #include "common/log.hpp"
+#include "dem/broad_phase.hpp"
+#include "dem/convex_overlap.hpp"
+#include "dem/polygon.hpp"
 #include "dem/experiment_state.hpp"
 #include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
@@ -143,6 +146,83 @@ void BM_DemStepSample(benchmark::State& state, const std::filesystem::path& path
   time_steps(state, sim, threads);
 }
 
+// The narrow phase alone over the broad-phase candidates of the relaxed packing of N
+// polygons, in slot order, the geometry frozen (so every contact takes its certified path
+// and every pair apart its hint or box after the first calls), per candidate:
+//   layout 0: all candidates, each pair on the packing's own polygons;
+//   layout 1: the first 1 400 candidates (about those of N = 400) repeated to the same
+//             count, each repetition on its own copy of the polygons: the same number of
+//             calls and the same memory, but a sequence of outcomes that repeats every
+//             1 400 calls.
+// Equal times would mean the cost per candidate does not depend on N; layout 1 faster than
+// layout 0 at large N means the processor learns a repeating sequence of outcomes (the
+// branch predictor) and not that memory is short (docs/dem-engine.md, Performance,
+// "Session 18": 30.7 against 35.9 ns at N = 25 600, 29-30 ns at N = 400).
+void BM_NarrowPhaseCandidates(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool repeated = state.range(1) != 0;
+  const SimulationState st = relaxed_packing(n).state();
+  struct Placed {
+    std::vector<Eigen::Vector2d> vertices;
+    PolygonBounds bounds;
+  };
+  std::vector<Eigen::Vector2d> centre(static_cast<std::size_t>(n));
+  std::vector<double> radius(static_cast<std::size_t>(n));
+  std::vector<Placed> placed(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < placed.size(); ++k) {
+    centre[k] = {st.particles.position(3 * k), st.particles.position(3 * k + 1)};
+    radius[k] = st.shapes[k].bounding_radius;
+    placed[k].vertices.resize(st.shapes[k].vertices.size());
+    place_vertices(st.shapes[k], centre[k], st.particles.position(3 * k + 2),
+                   placed[k].vertices.data());
+    placed[k].bounds = polygon_bounds(placed[k].vertices.data(), static_cast<int>(placed[k].vertices.size()));
+  }
+  BroadPhase broad(st.parameters.verlet_skin_ratio * st.parameters.ell);
+  broad.build(centre, radius);
+  const auto& pairs = broad.pairs();
+  const std::size_t prefix = std::min<std::size_t>(pairs.size(), 1400);
+  const std::size_t copies = repeated ? pairs.size() / prefix : 1;
+  std::vector<std::vector<Placed>> polygons(copies, placed);
+  struct Candidate {
+    const Placed* a;
+    const Placed* b;
+    bool apart_by_circles;
+    int hint = -1;
+    ContactTopology topology;
+    TopologyCertificate certificate;
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t c = 0; c < copies; ++c)
+    for (std::size_t q = 0; q < (repeated ? prefix : pairs.size()); ++q) {
+      const std::size_t i = static_cast<std::size_t>(pairs[q].i), j = static_cast<std::size_t>(pairs[q].j);
+      const double reach = radius[i] + radius[j];
+      candidates.push_back({&polygons[c][i], &polygons[c][j],
+                            (centre[j] - centre[i]).squaredNorm() >= reach * reach});
+    }
+  double sum = 0.0;
+  auto evaluate_all = [&] {
+    for (Candidate& c : candidates) {
+      if (c.apart_by_circles) continue;  // as the step's pair loop does before the narrow phase
+      const ConvexOverlap ov = convex_overlap(
+          c.a->vertices.data(), static_cast<int>(c.a->vertices.size()), c.a->bounds,
+          c.b->vertices.data(), static_cast<int>(c.b->vertices.size()), c.b->bounds, &c.hint,
+          &c.topology, &c.certificate);
+      sum += ov.area;
+    }
+  };
+  evaluate_all();  // topologies, hints and certificates as a running packing has them
+  evaluate_all();
+  for (auto _ : state) {
+    evaluate_all();
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["candidates"] = static_cast<double>(candidates.size());
+  state.counters["ns_per_candidate"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * static_cast<double>(candidates.size()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(candidates.size()));
+}
+
 const bool sample_benchmark_registered = [] {
   const char* path = std::getenv("SOILPROBE_BENCH_SAMPLE");
   if (path == nullptr || *path == '\0') return false;
@@ -168,6 +248,10 @@ BENCHMARK(BM_DemStepTiling)
     ->ArgNames({"N", "threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+BENCHMARK(BM_NarrowPhaseCandidates)
+    ->ArgsProduct({{400, 6400, 25600}, {0, 1}})
+    ->ArgNames({"N", "repeated"})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DemStepTilingNoCertificates)
     ->Arg(400)
     ->Arg(6400)

@@ -17,6 +17,10 @@ constexpr double kInfiniteMass = std::numeric_limits<double>::infinity();
 // before their contact forces (see there); 32 overlaps are 1.8 kB of stack.
 constexpr std::ptrdiff_t kSlotBlock = 32;
 
+bool same_topology(const ContactTopology& a, const ContactTopology& b) {
+  return a.a_in == b.a_in && a.b_in == b.b_in && a.a_out == b.a_out && a.b_out == b.b_out;
+}
+
 std::string num(double v) {
   std::ostringstream s;
   s.precision(6);
@@ -591,33 +595,43 @@ void Simulation::step_phases(StepFlags& flags) {
     ConvexOverlap overlap[kSlotBlock];
     for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
       Slot& sl = slots_[static_cast<std::size_t>(s)];
-      SlotCertificate& sc = slot_certificate_[static_cast<std::size_t>(s)];
       ConvexOverlap& ov = overlap[s - s_begin];
       const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
       const Eigen::Vector2d d = positions_[j] - positions_[i];
       const double reach = bound_[i] + bound_[j];
+      // What the narrow phase changes of the slot is written back only where it changed, so
+      // that a pair that stays apart leaves the slot's cache line clean.
       if (d.squaredNorm() >= reach * reach) {
-        sl.topology = ContactTopology{};  // (as convex_overlap would say: no contact, no topology)
-        sc.geometry.clear();
+        // (As convex_overlap would say: no contact, no topology; the second pass clears the
+        // rest.)
+        if (sl.topology.known()) sl.topology = ContactTopology{};
         ov.area = 0.0;
         continue;
       }
+      // A slot that is not dirty has no certificate to check or renew: the pair was apart at
+      // the last step, and a certificate is made only by a contact's full topology check
+      // (from the next step on; the result is the same bits with or without one).
+      SlotCertificate* sc =
+          certificates && sl.dirty ? &slot_certificate_[static_cast<std::size_t>(s)] : nullptr;
+      const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
       // The motion of the pair relative to each other since its certificate was made: the
       // change of the centre line plus each polygon's rotation times its vertex radius.
-      TopologyCertificate* cert = certificates ? &sc.geometry : nullptr;
-      const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
-      if (certificates && sc.geometry.valid())
-        sc.geometry.motion = std::abs(d.x() - sc.dx) + std::abs(d.y() - sc.dy) +
-                             std::abs(phi_i - sc.phi_i) * bound_[i] +
-                             std::abs(phi_j - sc.phi_j) * bound_[j];
+      if (sc && sc->geometry.valid())
+        sc->geometry.motion = std::abs(d.x() - sc->dx) + std::abs(d.y() - sc->dy) +
+                              std::abs(phi_i - sc->phi_i) * bound_[i] +
+                              std::abs(phi_j - sc->phi_j) * bound_[j];
+      int hint = sl.separating_edge;
+      ContactTopology topology = sl.topology;
       ov = convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
                           vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
                           &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
-                          vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j],
-                          &sl.separating_edge, &sl.topology, cert);
-      if (certificates) {
-        if (sc.geometry.renewed) sc.dx = d.x(), sc.dy = d.y(), sc.phi_i = phi_i, sc.phi_j = phi_j;
-        certified += sc.geometry.used;
+                          vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &hint,
+                          &topology, sc ? &sc->geometry : nullptr);
+      if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
+      if (!same_topology(topology, sl.topology)) sl.topology = topology;
+      if (sc) {
+        if (sc->geometry.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
+        certified += sc->geometry.used;
       }
     }
     for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
@@ -626,11 +640,16 @@ void Simulation::step_phases(StepFlags& flags) {
       SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
       const ConvexOverlap& ov = overlap[s - s_begin];
       if (!(ov.area > 0.0)) {
-        sl.xi = 0.0;
-        sf = SlotForce{};
-        rec.active = false;
+        if (sl.dirty) {
+          sl.xi = 0.0;
+          sf = SlotForce{};
+          rec.active = false;
+          slot_certificate_[static_cast<std::size_t>(s)].geometry.clear();
+          sl.dirty = false;
+        }
         continue;
       }
+      sl.dirty = true;
       const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
       ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
       // Kinematics only: the masses and radii are in the slot's PairConstants (set when the

@@ -229,7 +229,13 @@ class Simulation {
     int i = 0, j = 0;
     double xi = 0.0;           // elastic tangential displacement (the contact's history)
     PairConstants pair;        // 1/L_c and the effective mass, set when the slot is made
-    int separating_edge = -1;  // narrow-phase hint: the edge (of j or of i) that last separated them
+    std::int16_t separating_edge = -1;  // narrow-phase hint: the edge (of j or of i) that last separated them
+    // False only when the slot is known to hold the values of a pair apart: xi = +0, its
+    // SlotForce zero, its record inactive, its certificate cleared. A pair that stays apart
+    // then costs the pair loop a read of this slot and no write to any of the four arrays
+    // (half the candidates of a dense packing; at large N the step's arrays live in L3 and
+    // beyond, where every written line is a read and a write-back). Set by every rebuild.
+    bool dirty = true;
     ContactTopology topology;  // of the overlap at the last step (carried like xi)
   };
   static_assert(sizeof(Slot) == 40, "the slot the pair loop streams through stays 40 B");

@@ -204,3 +204,48 @@ TEST(PairDynamics, CornerContactDampingIsStableAtTheLargestAllowedStep) {
                 fraction, momenta(sim).kinetic / e_in);
   }
 }
+
+// A square dropped on a fixed support under a body acceleration bounces: its contact forms
+// and breaks several times while the pair stays a broad-phase candidate. Whenever it is
+// apart, nothing of the contact may linger (the pair loop leaves a slot of a pair that stays
+// apart untouched, so the slot must have been cleared when the pair separated): the net force
+// is exactly m g, the torque exactly 0, no contact is reported. The run has the bits of the
+// same run without topology certificates, through every new contact.
+TEST(PairDynamics, ABouncingContactLeavesNothingBehindWhenItOpens) {
+  DemParameters p;
+  p.alpha1 = p.alpha2 = 1e30;  // undamped contacts: the square keeps bouncing
+  const double l = p.ell;
+  const std::vector<PolygonShape> shapes = {test::rectangle(0.8 * l, 0.8 * l),
+                                            test::rectangle(4.0 * l, 0.8 * l)};
+  // The square's lower edge 0.01 l above the support's upper edge.
+  Simulation sim(p, shapes, {{0.1 * l, 0.81 * l}, {0.0, 0.0}}, {0.02, 0.0}, {-10 * l, -10 * l},
+                 {10 * l, 10 * l});
+  sim.disable_walls();
+  sim.set_fixed(1, true);
+  const Vector2d g(0.0, -0.05 * l / (p.t_s() * p.t_s()));
+  sim.set_body_acceleration(g);
+  sim = with_velocities(sim, {{0.0, -0.02 * l / p.t_s()}, {0.0, 0.0}}, {0.0, 0.0});
+  Simulation reference = sim;
+  reference.set_topology_certificates(false);
+  int openings = 0, steps_apart = 0;
+  bool was_touching = false;
+  for (int step = 0; step < 40000 && openings < 3; ++step) {
+    sim.step();
+    reference.step();
+    const bool touching = sim.contact_count() > 0;
+    if (was_touching && !touching) ++openings;
+    was_touching = touching;
+    if (touching) continue;
+    ++steps_apart;
+    ASSERT_TRUE(sim.contacts().empty());
+    ASSERT_EQ(sim.net_force(0).x(), sim.mass(0) * g.x()) << "step " << step;
+    ASSERT_EQ(sim.net_force(0).y(), sim.mass(0) * g.y()) << "step " << step;
+    ASSERT_EQ(sim.net_force(0).z(), 0.0) << "step " << step;
+  }
+  EXPECT_GE(openings, 2) << "the square must bounce";
+  EXPECT_GT(steps_apart, 100);
+  EXPECT_GT(sim.certified_evaluations(), 0);
+  EXPECT_EQ(sim.position(0), reference.position(0));
+  EXPECT_EQ(sim.velocity(0), reference.velocity(0));
+  EXPECT_EQ(sim.angle(0), reference.angle(0));
+}
