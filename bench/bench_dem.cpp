@@ -24,7 +24,6 @@
 #include "common/log.hpp"
 #include "dem/broad_phase.hpp"
 #include "dem/convex_overlap.hpp"
-#include "dem/polygon.hpp"
 #include "dem/experiment_state.hpp"
 #include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
@@ -161,7 +160,7 @@ void BM_DemStepSample(benchmark::State& state, const std::filesystem::path& path
 void BM_NarrowPhaseCandidates(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const bool repeated = state.range(1) != 0;
-  const SimulationState st = relaxed_packing(n).state();
+  const Simulation& sim = relaxed_packing(n);
   struct Placed {
     std::vector<Eigen::Vector2d> vertices;
     PolygonBounds bounds;
@@ -169,24 +168,23 @@ void BM_NarrowPhaseCandidates(benchmark::State& state) {
   std::vector<Eigen::Vector2d> centre(static_cast<std::size_t>(n));
   std::vector<double> radius(static_cast<std::size_t>(n));
   std::vector<Placed> placed(static_cast<std::size_t>(n));
-  for (std::size_t k = 0; k < placed.size(); ++k) {
-    centre[k] = {st.particles.position(3 * k), st.particles.position(3 * k + 1)};
-    radius[k] = st.shapes[k].bounding_radius;
-    placed[k].vertices.resize(st.shapes[k].vertices.size());
-    place_vertices(st.shapes[k], centre[k], st.particles.position(3 * k + 2),
-                   placed[k].vertices.data());
-    placed[k].bounds = polygon_bounds(placed[k].vertices.data(), static_cast<int>(placed[k].vertices.size()));
+  for (int k = 0; k < n; ++k) {
+    const std::size_t uk = static_cast<std::size_t>(k);
+    centre[uk] = sim.position(k);
+    radius[uk] = sim.shape(k).bounding_radius;
+    placed[uk].vertices = sim.vertices(k);
+    placed[uk].bounds = polygon_bounds(placed[uk].vertices.data(), static_cast<int>(placed[uk].vertices.size()));
   }
-  BroadPhase broad(st.parameters.verlet_skin_ratio * st.parameters.ell);
+  BroadPhase broad(sim.parameters().verlet_skin_ratio * sim.parameters().ell);
   broad.build(centre, radius);
   const auto& pairs = broad.pairs();
   const std::size_t prefix = std::min<std::size_t>(pairs.size(), 1400);
   const std::size_t copies = repeated ? pairs.size() / prefix : 1;
   std::vector<std::vector<Placed>> polygons(copies, placed);
   struct Candidate {
-    const Placed* a;
-    const Placed* b;
-    bool apart_by_circles;
+    const Placed* a = nullptr;
+    const Placed* b = nullptr;
+    bool apart_by_circles = false;
     int hint = -1;
     ContactTopology topology;
     TopologyCertificate certificate;
@@ -196,8 +194,11 @@ void BM_NarrowPhaseCandidates(benchmark::State& state) {
     for (std::size_t q = 0; q < (repeated ? prefix : pairs.size()); ++q) {
       const std::size_t i = static_cast<std::size_t>(pairs[q].i), j = static_cast<std::size_t>(pairs[q].j);
       const double reach = radius[i] + radius[j];
-      candidates.push_back({&polygons[c][i], &polygons[c][j],
-                            (centre[j] - centre[i]).squaredNorm() >= reach * reach});
+      Candidate candidate;
+      candidate.a = &polygons[c][i];
+      candidate.b = &polygons[c][j];
+      candidate.apart_by_circles = (centre[j] - centre[i]).squaredNorm() >= reach * reach;
+      candidates.push_back(candidate);
     }
   double sum = 0.0;
   auto evaluate_all = [&] {

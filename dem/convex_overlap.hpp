@@ -97,6 +97,10 @@ struct ConvexOverlap {
 struct ContactTopology {
   std::int8_t a_in = -1, b_in = -1, a_out = -1, b_out = -1;
   bool known() const { return a_in >= 0; }
+  bool operator==(const ContactTopology& o) const {
+    return a_in == o.a_in && b_in == o.b_in && a_out == o.a_out && b_out == o.b_out;
+  }
+  bool operator!=(const ContactTopology& o) const { return !(*this == o); }
 };
 
 /// A proof, made when a contact's topology passed the full check, that it still passes while

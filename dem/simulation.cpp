@@ -17,10 +17,6 @@ constexpr double kInfiniteMass = std::numeric_limits<double>::infinity();
 // before their contact forces (see there); 32 overlaps are 1.8 kB of stack.
 constexpr std::ptrdiff_t kSlotBlock = 32;
 
-bool same_topology(const ContactTopology& a, const ContactTopology& b) {
-  return a.a_in == b.a_in && a.b_in == b.b_in && a.a_out == b.a_out && a.b_out == b.b_out;
-}
-
 std::string num(double v) {
   std::ostringstream s;
   s.precision(6);
@@ -328,8 +324,8 @@ double Simulation::demanded_stress(Axis axis) const {
 std::vector<ContactRecord> Simulation::contacts() const {
   std::vector<ContactRecord> out;
   for (std::size_t k = 0; k < slots_.size(); ++k) {
+    if (!slots_[k].active) continue;
     const SlotRecord& s = slot_record_[k];
-    if (!s.active) continue;
     ContactRecord r;
     r.i = slots_[k].i;
     r.j = slots_[k].j;
@@ -347,7 +343,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
 
 int Simulation::contact_count() const {
   int c = 0;
-  for (const SlotRecord& s : slot_record_) c += s.active;
+  for (const Slot& s : slots_) c += s.active;
   return c;
 }
 
@@ -359,8 +355,8 @@ double Simulation::solid_area() const {
 
 double Simulation::overlap_area() const {
   double a = 0;
-  for (const SlotRecord& s : slot_record_)
-    if (s.active) a += s.area;
+  for (std::size_t k = 0; k < slots_.size(); ++k)
+    if (slots_[k].active) a += slot_record_[k].area;
   return a;
 }
 
@@ -401,7 +397,7 @@ EquilibriumMeasures Simulation::equilibrium() const {
   }
   if (free_particles > 0) m.mean_unbalanced_force /= free_particles;
   for (std::size_t k = 0; k < slots_.size(); ++k) {
-    if (!slot_record_[k].active) continue;
+    if (!slots_[k].active) continue;
     const double f2 = slot_force_[k].force_on_j.squaredNorm();
     m.mean_contact_force += std::sqrt(f2);
     m.elastic_energy_scale += f2 / (2.0 * params_.k_n);
@@ -608,11 +604,11 @@ void Simulation::step_phases(StepFlags& flags) {
         ov.area = 0.0;
         continue;
       }
-      // A slot that is not dirty has no certificate to check or renew: the pair was apart at
-      // the last step, and a certificate is made only by a contact's full topology check
-      // (from the next step on; the result is the same bits with or without one).
+      // An inactive slot has no certificate to check or renew: the pair was apart at the last
+      // step, and a certificate is made only by a contact's full topology check (from the
+      // next step on; the result is the same bits with or without one).
       SlotCertificate* sc =
-          certificates && sl.dirty ? &slot_certificate_[static_cast<std::size_t>(s)] : nullptr;
+          certificates && sl.active ? &slot_certificate_[static_cast<std::size_t>(s)] : nullptr;
       const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
       // The motion of the pair relative to each other since its certificate was made: the
       // change of the centre line plus each polygon's rotation times its vertex radius.
@@ -628,7 +624,7 @@ void Simulation::step_phases(StepFlags& flags) {
                           vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &hint,
                           &topology, sc ? &sc->geometry : nullptr);
       if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
-      if (!same_topology(topology, sl.topology)) sl.topology = topology;
+      if (topology != sl.topology) sl.topology = topology;
       if (sc) {
         if (sc->geometry.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
         certified += sc->geometry.used;
@@ -640,16 +636,15 @@ void Simulation::step_phases(StepFlags& flags) {
       SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
       const ConvexOverlap& ov = overlap[s - s_begin];
       if (!(ov.area > 0.0)) {
-        if (sl.dirty) {
+        if (sl.active) {  // the pair has just opened (or the slot is new): clear it, once
           sl.xi = 0.0;
           sf = SlotForce{};
-          rec.active = false;
           slot_certificate_[static_cast<std::size_t>(s)].geometry.clear();
-          sl.dirty = false;
+          sl.active = false;
         }
         continue;
       }
-      sl.dirty = true;
+      sl.active = true;
       const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
       ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
       // Kinematics only: the masses and radii are in the slot's PairConstants (set when the
@@ -662,7 +657,6 @@ void Simulation::step_phases(StepFlags& flags) {
       sf.force_on_j = f.force_on_j;
       sf.torque_i = f.torque_on_i;
       sf.torque_j = f.torque_on_j;
-      rec.active = true;
       rec.area = ov.area;
       rec.point = ov.centroid;
       rec.normal = f.normal;
@@ -797,7 +791,7 @@ void Simulation::report_deep_overlap() const {
   for (std::size_t k = 0; k < slots_.size(); ++k) {
     const Slot& sl = slots_[k];
     const SlotRecord& rec = slot_record_[k];
-    if (rec.active && rec.too_deep)
+    if (sl.active && rec.too_deep)
       throw ComputationError(
           "unstable time step: the overlap of polygons " + std::to_string(sl.i) + " and " +
           std::to_string(sl.j) + " is " +

@@ -230,12 +230,13 @@ class Simulation {
     double xi = 0.0;           // elastic tangential displacement (the contact's history)
     PairConstants pair;        // 1/L_c and the effective mass, set when the slot is made
     std::int16_t separating_edge = -1;  // narrow-phase hint: the edge (of j or of i) that last separated them
-    // False only when the slot is known to hold the values of a pair apart: xi = +0, its
-    // SlotForce zero, its record inactive, its certificate cleared. A pair that stays apart
-    // then costs the pair loop a read of this slot and no write to any of the four arrays
-    // (half the candidates of a dense packing; at large N the step's arrays live in L3 and
-    // beyond, where every written line is a read and a write-back). Set by every rebuild.
-    bool dirty = true;
+    // Overlapping in the last evaluation (what the observers report as a contact). A new
+    // slot starts active so that its first evaluation clears it; once inactive, the slot holds
+    // the values of a pair apart (xi = +0, its SlotForce zero, its certificate cleared), and a
+    // pair that stays apart costs the pair loop a read of this slot and no write to any of
+    // the four arrays (half the candidates of a dense packing; at large N the step's arrays
+    // live in L3 and beyond, where every written line is a read and a write-back).
+    bool active = true;
     ContactTopology topology;  // of the overlap at the last step (carried like xi)
   };
   static_assert(sizeof(Slot) == 40, "the slot the pair loop streams through stays 40 B");
@@ -246,9 +247,9 @@ class Simulation {
     Eigen::Vector2d force_on_j = Eigen::Vector2d::Zero();
     double torque_i = 0.0, torque_j = 0.0;
   };
-  // The rest of the result of the last evaluation, for the observers only.
+  // The rest of the result of the last evaluation, for the observers only (meaningful where
+  // the slot is active).
   struct SlotRecord {
-    bool active = false;       // overlapping in the last evaluation
     bool sliding = false;
     bool too_deep = false;     // overlap beyond max_overlap_fraction
     double area = 0.0;

@@ -660,9 +660,7 @@ TEST(ConvexOverlap, TopologyPathAgreesWithTheClipWhateverTopologyIsPassedIn) {
           wrong.b_in = static_cast<std::int8_t>(rng.below(static_cast<unsigned>(mb)));
           wrong.b_out = static_cast<std::int8_t>(rng.below(static_cast<unsigned>(mb)));
         }
-        if (wrong.a_in == found.a_in && wrong.b_in == found.b_in && wrong.a_out == found.a_out &&
-            wrong.b_out == found.b_out)
-          continue;
+        if (wrong == found) continue;
         ++wrong_tried;
         hint = -1;
         const ContactTopology tried = wrong;
@@ -705,9 +703,7 @@ TEST(ConvexOverlap, TopologyPathAgreesWithTheClipWhateverTopologyIsPassedIn) {
       ASSERT_TRUE(same(r, convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, &fresh)))
           << "motion " << trial << " step " << step;
       if (r.area > 0.0) ++steps;
-      if (before.known() && carried.known() && before.a_in == carried.a_in &&
-          before.b_in == carried.b_in && before.a_out == carried.a_out && before.b_out == carried.b_out)
-        ++kept;
+      if (before.known() && carried.known() && before == carried) ++kept;
     }
   }
   EXPECT_GT(kept, 0.8 * steps) << kept << " of " << steps;
@@ -784,8 +780,7 @@ TEST(ConvexOverlap, ACertificateVouchesOnlyForWhatTheFullCheckFinds) {
       const std::string where = "trial " + std::to_string(trial) + " motion " + std::to_string(m) +
                                 " (" + std::to_string(f) + " of the certificate)";
       ASSERT_TRUE(same(with, without)) << where << describe(a, b, with, without, topology);
-      ASSERT_TRUE(t1.a_in == t2.a_in && t1.b_in == t2.b_in && t1.a_out == t2.a_out && t1.b_out == t2.b_out)
-          << where;
+      ASSERT_TRUE(t1 == t2) << where;
       if (c.used) {
         ++used;
         ASSERT_TRUE(t2.known()) << where << ": the certificate vouched for a topology the check rejects";
