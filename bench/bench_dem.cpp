@@ -88,10 +88,15 @@ const Simulation& compressed_tiling_packing(int n) {
 void time_steps(benchmark::State& state, Simulation& sim, int threads) {
   sim.set_threads(threads);
   const std::int64_t certified_before = sim.certified_evaluations();
+  const std::int64_t separated_before = sim.certified_separations();
   for (auto _ : state) sim.step();
   // Per step: the contacts whose topology check a certificate shortened.
   state.counters["certified"] =
       static_cast<double>(sim.certified_evaluations() - certified_before) /
+      static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
+  // Per step: the pairs apart whose narrow phase a certificate skipped.
+  state.counters["separated"] =
+      static_cast<double>(sim.certified_separations() - separated_before) /
       static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
   state.counters["steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -224,6 +229,22 @@ void BM_NarrowPhaseCandidates(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(candidates.size()));
 }
 
+// C copies of the relaxed packing of N polygons, each its own Simulation, stepped in turn on
+// one thread: the memory a step streams through is that of C N polygons, while the sequence
+// of branch outcomes is that of N polygons repeated C times (the copies stay identical). Per
+// particle-step, equal to BM_DemStep/N means the larger packing's extra cost is not memory.
+void BM_DemStepCopies(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int copies = static_cast<int>(state.range(1));
+  std::vector<Simulation> sims(static_cast<std::size_t>(copies), relaxed_packing(n));
+  for (Simulation& s : sims) s.set_threads(1);
+  for (auto _ : state)
+    for (Simulation& s : sims) s.step();
+  state.counters["ns_per_particle_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * n * copies,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 const bool sample_benchmark_registered = [] {
   const char* path = std::getenv("SOILPROBE_BENCH_SAMPLE");
   if (path == nullptr || *path == '\0') return false;
@@ -253,6 +274,16 @@ BENCHMARK(BM_NarrowPhaseCandidates)
     ->ArgsProduct({{400, 6400, 25600}, {0, 1}})
     ->ArgNames({"N", "repeated"})
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DemStepCopies)
+    ->Args({400, 1})
+    ->Args({400, 64})
+    ->Args({1600, 1})
+    ->Args({1600, 16})
+    ->Args({6400, 1})
+    ->Args({6400, 4})
+    ->ArgNames({"N", "copies"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_DemStepTilingNoCertificates)
     ->Arg(400)
     ->Arg(6400)

@@ -596,6 +596,9 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
 // got no hint and was clipped until empty at every step: 15-21 % of the narrow phase's calls
 // in the relaxed packings (docs/dem-engine.md, Performance, "Session 16").
 constexpr double kHintUlpsOnB = 0x1p9, kHintUlpsOnA = 0x1p20;
+static_assert(kHintSeparationUlps * kHintSeparationUlps >= 2.0 * kHintUlpsOnA * kHintUlpsOnA &&
+                  kHintUlpsOnA >= kHintUlpsOnB,
+              "hint_separation's margin covers both kinds of hint");
 
 // Whether the separating-edge hint `hint` (an edge of b, or kSeparatingEdgeOfA + k for edge k
 // of a) separates the pair with its margin; false for a hint that names no edge.
@@ -607,6 +610,24 @@ constexpr double kHintUlpsOnB = 0x1p9, kHintUlpsOnA = 0x1p20;
     return hint >= 0 && hint < nb && outside_edge_line(b, nb, hint, a, na, kHintUlpsOnB, magnitude);
   return k < na && outside_edge_line(a, na, k, b, nb, kHintUlpsOnA, magnitude);
 }
+
+}  // namespace
+
+double hint_separation(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
+                       int hint) {
+  const int k = hint - kSeparatingEdgeOfA;
+  const bool on_a = k >= 0;
+  if (hint < 0 || (on_a ? k >= na : hint >= nb)) return -std::numeric_limits<double>::infinity();
+  // The edge's polygon q and the other polygon p, as in hint_separates.
+  const Eigen::Vector2d* q = on_a ? a : b;
+  const Eigen::Vector2d* p = on_a ? b : a;
+  const int nq = on_a ? na : nb, np = on_a ? nb : na, e = on_a ? k : hint;
+  double d_max = -std::numeric_limits<double>::infinity();
+  for (int m = 0; m < np; ++m) d_max = std::max(d_max, line_distance(q, nq, p[m], e));
+  return -d_max / (q[next_index(e, nq)] - q[e]).norm();
+}
+
+namespace {
 
 // A separating edge of a no-contact pair, as a hint that hint_separates accepts, or -1: b's
 // edges first (the smaller margin), then a's.

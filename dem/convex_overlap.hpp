@@ -192,6 +192,19 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBoun
 /// the edges of b).
 inline constexpr int kSeparatingEdgeOfA = kMaxPolygonVertices;
 
+/// How far the separating-edge hint `hint` (an edge of b, kSeparatingEdgeOfA + k, or -1, as
+/// convex_overlap leaves it) keeps a and b apart: the smallest distance of the other
+/// polygon's vertices beyond that edge's line [m], negative when a vertex is not beyond it,
+/// -infinity for a hint that names no edge. A lower bound of the distance between the two
+/// polygons whenever it is positive. convex_overlap accepts the hint (returns at once, with
+/// no contact) wherever this exceeds kHintSeparationUlps ulps of the polygons' coordinate
+/// magnitude, whichever edge the hint names.
+double hint_separation(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,
+                       int hint);
+/// The margin of that acceptance in ulps of the coordinates (the largest of the two
+/// polygons' edges' margins, times the sqrt(2) between the 1- and 2-norms of an edge).
+inline constexpr double kHintSeparationUlps = 0x1.6a09e667f3bcdp20;  // sqrt(2) 2^20
+
 /// The DEM's evaluation of a contact: as above, and a contact of two crossings (nearly every
 /// contact of a packing) is evaluated from its topology instead of by clipping.
 ///

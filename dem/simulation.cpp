@@ -1,6 +1,7 @@
 #include "dem/simulation.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -16,6 +17,16 @@ constexpr double kInfiniteMass = std::numeric_limits<double>::infinity();
 // Slots per block of the pair loop (step phase 4): the overlaps of a block are computed
 // before their contact forces (see there); 32 overlaps are 1.8 kB of stack.
 constexpr std::ptrdiff_t kSlotBlock = 32;
+
+// The rounding margin of a certificate that a pair is apart [m]: 2^22 ulps of the larger
+// coordinate magnitude of the two polygons (|x|_inf + R), more than the narrow phase's hint
+// margin (kHintSeparationUlps) plus the rounding of the placed vertices, of the separations
+// and of the motion.
+double apart_margin(const Eigen::Vector2d& x_i, const Eigen::Vector2d& x_j, double r_i, double r_j) {
+  return 0x1p22 * DBL_EPSILON *
+         std::max(std::max(std::abs(x_i.x()), std::abs(x_i.y())) + r_i,
+                  std::max(std::abs(x_j.x()), std::abs(x_j.y())) + r_j);
+}
 
 std::string num(double v) {
   std::ostringstream s;
@@ -584,66 +595,117 @@ void Simulation::step_phases(StepFlags& flags) {
   const std::ptrdiff_t n_blocks = (ns + kSlotBlock - 1) / kSlotBlock;
   const double max_frac = params_.max_overlap_fraction;
   const bool certificates = use_certificates_;
-  std::int64_t certified = 0;
+  std::int64_t certified = 0, separated = 0;
 #pragma omp for schedule(static)
   for (std::ptrdiff_t blk = 0; blk < n_blocks; ++blk) {
     const std::ptrdiff_t s_begin = blk * kSlotBlock, s_end = std::min(ns, s_begin + kSlotBlock);
     ConvexOverlap overlap[kSlotBlock];
+    // The block's slots split by what they were at the last step, pairs apart and contacts
+    // (each list in slot order), and, after the narrow phase, those that touch and those
+    // that have just opened. Which of the two a slot is alternates from slot to slot in no
+    // order that a branch predictor can learn in a large packing, so it is decided once per
+    // slot without a branch (each slot is appended to both lists of a pair and counted only
+    // in the one it belongs to), and every later loop walks one list: the pairs apart mostly
+    // pass their certificate, the contacts mostly take the certified topology path. The
+    // evaluations of a block's slots are independent, so the order does not change a bit.
+    int was_apart[kSlotBlock], was_contact[kSlotBlock], touching[kSlotBlock], opened[kSlotBlock];
+    int n_was_apart = 0, n_was_contact = 0, n_touching = 0, n_opened = 0;
     for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
+      const int local = static_cast<int>(s - s_begin);
+      const bool active = slots_[static_cast<std::size_t>(s)].active;
+      was_apart[n_was_apart] = local;
+      n_was_apart += !active;
+      was_contact[n_was_contact] = local;
+      n_was_contact += active;
+    }
+    // The narrow phase of slot s (sc: its topology certificate, or null), with what it
+    // changes of the slot written back only where it changed, so that a pair that stays
+    // apart leaves the slot's cache line clean. Returns whether the pair touches.
+    auto evaluate = [&](std::ptrdiff_t s, SlotCertificate* sc) {
       Slot& sl = slots_[static_cast<std::size_t>(s)];
       ConvexOverlap& ov = overlap[s - s_begin];
+      const int local = static_cast<int>(s - s_begin);
       const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
       const Eigen::Vector2d d = positions_[j] - positions_[i];
       const double reach = bound_[i] + bound_[j];
-      // What the narrow phase changes of the slot is written back only where it changed, so
-      // that a pair that stays apart leaves the slot's cache line clean.
       if (d.squaredNorm() >= reach * reach) {
         // (As convex_overlap would say: no contact, no topology; the second pass clears the
         // rest.)
         if (sl.topology.known()) sl.topology = ContactTopology{};
         ov.area = 0.0;
+      } else {
+        const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
+        // The motion of the pair relative to each other since its certificate was made: the
+        // change of the centre line plus each polygon's rotation times its vertex radius.
+        if (sc && sc->geometry.valid())
+          sc->geometry.motion = std::abs(d.x() - sc->dx) + std::abs(d.y() - sc->dy) +
+                                std::abs(phi_i - sc->phi_i) * bound_[i] +
+                                std::abs(phi_j - sc->phi_j) * bound_[j];
+        int hint = sl.separating_edge;
+        ContactTopology topology = sl.topology;
+        ov = convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
+                            vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
+                            &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
+                            vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &hint,
+                            &topology, sc ? &sc->geometry : nullptr);
+        if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
+        if (topology != sl.topology) sl.topology = topology;
+        if (sc) {
+          if (sc->geometry.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
+          certified += sc->geometry.used;
+        }
+      }
+      const bool touches = ov.area > 0.0;
+      touching[n_touching] = local;
+      n_touching += touches;
+      opened[n_opened] = local;
+      n_opened += !touches && sl.active;
+      return touches;
+    };
+    // Last step's pairs apart: if the pair has moved less, relative to each other, than the
+    // gap of its certificate, the narrow phase would say "apart" again (SlotCertificate) and
+    // is skipped; otherwise it is called, and a pair still apart gets a new certificate.
+    // (An inactive slot has no topology certificate: one is made only by a contact's full
+    // topology check, from the next step on; the result is the same bits with or without.)
+    for (int q = 0; q < n_was_apart; ++q) {
+      const std::ptrdiff_t s = s_begin + was_apart[q];
+      SlotCertificate& sc = slot_certificate_[static_cast<std::size_t>(s)];
+      const Slot& sl = slots_[static_cast<std::size_t>(s)];
+      const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
+      const Eigen::Vector2d d = positions_[j] - positions_[i];
+      const double motion =
+          std::abs(d.x() - sc.dx) + std::abs(d.y() - sc.dy) +
+          (std::abs(r0[3 * i + 2] - sc.phi_i) + std::abs(r0[3 * j + 2] - sc.phi_j)) * sc.apart_lever;
+      // (False for a slot without certificate, apart_gap <= 0, and for a NaN anywhere.)
+      if (motion * (1.0 + 0x1p-20) +
+              apart_margin(positions_[i], positions_[j], bound_[i], bound_[j]) <
+          sc.apart_gap) {
+        overlap[s - s_begin].area = 0.0;
+        ++separated;
         continue;
       }
-      // An inactive slot has no certificate to check or renew: the pair was apart at the last
-      // step, and a certificate is made only by a contact's full topology check (from the
-      // next step on; the result is the same bits with or without one).
-      SlotCertificate* sc =
-          certificates && sl.active ? &slot_certificate_[static_cast<std::size_t>(s)] : nullptr;
-      const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
-      // The motion of the pair relative to each other since its certificate was made: the
-      // change of the centre line plus each polygon's rotation times its vertex radius.
-      if (sc && sc->geometry.valid())
-        sc->geometry.motion = std::abs(d.x() - sc->dx) + std::abs(d.y() - sc->dy) +
-                              std::abs(phi_i - sc->phi_i) * bound_[i] +
-                              std::abs(phi_j - sc->phi_j) * bound_[j];
-      int hint = sl.separating_edge;
-      ContactTopology topology = sl.topology;
-      ov = convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
-                          vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
-                          &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
-                          vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &hint,
-                          &topology, sc ? &sc->geometry : nullptr);
-      if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
-      if (topology != sl.topology) sl.topology = topology;
-      if (sc) {
-        if (sc->geometry.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
-        certified += sc->geometry.used;
-      }
+      if (!evaluate(s, nullptr) && certificates) make_apart_certificate(s);
     }
-    for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
+    for (int q = 0; q < n_was_contact; ++q) {
+      const std::ptrdiff_t s = s_begin + was_contact[q];
+      evaluate(s, certificates ? &slot_certificate_[static_cast<std::size_t>(s)] : nullptr);
+    }
+    // The pairs that have just opened (or slots that are new): cleared, once.
+    for (int q = 0; q < n_opened; ++q) {
+      const std::size_t s = static_cast<std::size_t>(s_begin + opened[q]);
+      Slot& sl = slots_[s];
+      sl.xi = 0.0;
+      slot_force_[s] = SlotForce{};
+      slot_certificate_[s].geometry.clear();
+      slot_certificate_[s].apart_gap = -1.0;
+      sl.active = false;
+    }
+    for (int q = 0; q < n_touching; ++q) {
+      const std::ptrdiff_t s = s_begin + touching[q];
       Slot& sl = slots_[static_cast<std::size_t>(s)];
       SlotForce& sf = slot_force_[static_cast<std::size_t>(s)];
       SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
       const ConvexOverlap& ov = overlap[s - s_begin];
-      if (!(ov.area > 0.0)) {
-        if (sl.active) {  // the pair has just opened (or the slot is new): clear it, once
-          sl.xi = 0.0;
-          sf = SlotForce{};
-          slot_certificate_[static_cast<std::size_t>(s)].geometry.clear();
-          sl.active = false;
-        }
-        continue;
-      }
       sl.active = true;
       const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
       ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
@@ -655,8 +717,8 @@ void Simulation::step_phases(StepFlags& flags) {
                            r1[3 * j + 2] * inv_dt};
       const ContactForce f = law_.evaluate(g, bi, bj, sl.pair, dt, &sl.xi);
       sf.force_on_j = f.force_on_j;
-      sf.torque_i = f.torque_on_i;
-      sf.torque_j = f.torque_on_j;
+      sf.torque[0] = f.torque_on_i;
+      sf.torque[1] = f.torque_on_j;
       rec.area = ov.area;
       rec.point = ov.centroid;
       rec.normal = f.normal;
@@ -670,6 +732,10 @@ void Simulation::step_phases(StepFlags& flags) {
   if (certified > 0) {
 #pragma omp atomic
     certified_evaluations_ += certified;
+  }
+  if (separated > 0) {
+#pragma omp atomic
+    certified_separations_ += separated;
   }
   // (implicit barrier: every thread sees the same flag; a too-deep overlap ends the step
   // before anything is corrected.)
@@ -693,17 +759,16 @@ void Simulation::step_phases(StepFlags& flags) {
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
     double torque = 0.0;
     // In slot order: the slots where k is j, then those where k is i. An inactive slot's
-    // force is +0 (see SlotForce).
+    // force is +0 (see SlotForce). One loop with k's role as a sign and an index, not two
+    // loops: the number of k's slots in either role changes from particle to particle, and
+    // each loop's exit is a branch the predictor misses in a large packing. (f + (-1) F is
+    // f - F to the bit: the sign flip is exact.)
     const int split = adjacency_split_[k];
-    for (int a = adjacency_offset_[k]; a < split; ++a) {
+    for (int a = adjacency_offset_[k]; a < adjacency_offset_[k + 1]; ++a) {
       const SlotForce& sf = slot_force_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])];
-      f += sf.force_on_j;
-      torque += sf.torque_j;
-    }
-    for (int a = split; a < adjacency_offset_[k + 1]; ++a) {
-      const SlotForce& sf = slot_force_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])];
-      f -= sf.force_on_j;
-      torque += sf.torque_i;
+      const int as_i = a >= split;  // 1 where k is i, 0 where k is j
+      f += (1.0 - 2.0 * as_i) * sf.force_on_j;
+      torque += sf.torque[1 - as_i];
     }
     const Eigen::Vector2d x = positions_[k];
     const Eigen::Vector2d v(r1[3 * k] * inv_dt, r1[3 * k + 1] * inv_dt);
@@ -751,6 +816,33 @@ void Simulation::step_phases(StepFlags& flags) {
   // 6. Walls: reactions summed in particle order, then the stress or displacement program.
 #pragma omp single
   advance_walls(wall_pos);
+}
+
+void Simulation::make_apart_certificate(std::ptrdiff_t s) {
+  const Slot& sl = slots_[static_cast<std::size_t>(s)];
+  SlotCertificate& sc = slot_certificate_[static_cast<std::size_t>(s)];
+  const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
+  const Eigen::Vector2d d = positions_[j] - positions_[i];
+  const PolygonBounds& bi = bounds_[i];
+  const PolygonBounds& bj = bounds_[j];
+  // The separations of the three tests (each negative where its test does not separate).
+  const double by_circles = d.norm() - (bound_[i] + bound_[j]);
+  const double by_boxes =
+      std::max(std::max(bj.lo_x - bi.hi_x, bi.lo_x - bj.hi_x), std::max(bj.lo_y - bi.hi_y, bi.lo_y - bj.hi_y));
+  const double by_hint = hint_separation(
+      &world_vertices_[static_cast<std::size_t>(vertex_offset_[i])], vertex_offset_[i + 1] - vertex_offset_[i],
+      &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])], vertex_offset_[j + 1] - vertex_offset_[j],
+      sl.separating_edge);
+  const double gap = std::max(std::max(by_circles, by_boxes), by_hint) -
+                     apart_margin(positions_[i], positions_[j], bound_[i], bound_[j]);
+  if (!(gap > 0.0)) {
+    sc.apart_gap = -1.0;
+    return;
+  }
+  sc.apart_gap = gap;
+  sc.apart_lever = std::abs(d.x()) + std::abs(d.y()) + bound_[i] + bound_[j];
+  sc.dx = d.x(), sc.dy = d.y();
+  sc.phi_i = particles_.r(0)[3 * i + 2], sc.phi_j = particles_.r(0)[3 * j + 2];
 }
 
 void Simulation::advance_walls(const std::array<double, 4>& wall_pos) {

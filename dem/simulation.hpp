@@ -150,6 +150,9 @@ class Simulation {
   /// Number of contact evaluations since construction whose topology check a certificate
   /// shortened (not part of the state).
   std::int64_t certified_evaluations() const { return certified_evaluations_; }
+  /// Number of narrow-phase calls since construction skipped because a pair apart had a
+  /// certificate that it stays apart (SlotCertificate; not part of the state).
+  std::int64_t certified_separations() const { return certified_separations_; }
   /// Replaces the friction coefficient (e.g. frictionless consolidation); validated.
   void set_friction(double mu);
   /// Changes the control parameters alpha1..alpha3 and the time step (validated); the
@@ -245,7 +248,9 @@ class Simulation {
   // it unchanged: the same bits as skipping).
   struct SlotForce {
     Eigen::Vector2d force_on_j = Eigen::Vector2d::Zero();
-    double torque_i = 0.0, torque_j = 0.0;
+    // The torques on i ([0]) and on j ([1]): an array, so that the gather picks one by an
+    // index rather than a branch.
+    double torque[2] = {0.0, 0.0};
   };
   // The rest of the result of the last evaluation, for the observers only (meaningful where
   // the slot is active).
@@ -258,13 +263,26 @@ class Simulation {
     Eigen::Vector2d normal = Eigen::Vector2d::Zero();
   };
 
-  // A contact's certificate of its topology and the relative pose of the pair when it was
-  // made (the reference the motion is measured from). Not part of the state: without one a
-  // contact is checked in full, with the same result.
+  // A slot's certificate and the relative pose of the pair when it was made (the reference
+  // the motion is measured from). Not part of the state: without one the narrow phase
+  // decides in full, with the same result.
+  //
+  // A contact's (an active slot's) is the narrow phase's certificate of its topology. A pair
+  // apart's (an inactive slot's) is a gap that keeps it apart: at the reference poses the two
+  // polygons were separated by more than apart_gap [m] (<= 0: no certificate), rounding
+  // margins taken off, by one of the tests the step makes before or in the narrow phase
+  // (bounding circles, bounding boxes, the separating-edge hint). None of those separations
+  // shrinks by more than
+  //   M = |Δ(x_j - x_i)|_1 + (|Δφ_i| + |Δφ_j|) apart_lever,  apart_lever = |x_j - x_i|_1 + R_i + R_j
+  // (the reference values; R the vertex radii: the rotation of either polygon moves the
+  // other's vertices, as seen from it, by at most its angle times their distance from its
+  // centre), so while M is below the gap the narrow phase would say "apart" again, with the
+  // same bits as skipping it (the hint it would update does not enter any result).
   struct SlotCertificate {
     TopologyCertificate geometry;
     double dx = 0.0, dy = 0.0;           // x_j - x_i
     double phi_i = 0.0, phi_j = 0.0;     // orientations
+    double apart_gap = -1.0, apart_lever = 0.0;
   };
 
   // What the threads of one step report (the step throws after its parallel region).
@@ -277,6 +295,7 @@ class Simulation {
   void rebuild_contacts();
   void update_pair_constants();  // of every slot, from the masses, radii and fixed flags
   void step_phases(StepFlags& flags);  // the body of the parallel region of step()
+  void make_apart_certificate(std::ptrdiff_t s);  // of slot s, a pair apart (SlotCertificate)
   void advance_walls(const std::array<double, 4>& wall_pos);
   [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void report_instability(double vmax) const;
@@ -313,6 +332,7 @@ class Simulation {
   std::vector<SlotCertificate> slot_certificate_;  // parallel to slots_
   bool use_certificates_ = true;
   std::int64_t certified_evaluations_ = 0;
+  std::int64_t certified_separations_ = 0;
   // CSR: the slots of particle k in increasing slot order, adjacency_[offset[k] ..
   // split[k]) those where k is j, then [split[k] .. offset[k+1]) those where k is i (the
   // slots are sorted by i, so every (i < k, k) slot comes before every (k, j) slot).

@@ -85,8 +85,9 @@ TEST(Determinism, ContinuationFromAStateFileIsBitIdentical) {
   expect_identical(whole, second);
 }
 
-// Certified topologies (TopologyCertificate) shorten the re-check of a contact's topology but
-// never change a result: the falling assembly (fast motion, contacts forming and breaking)
+// Certified topologies (TopologyCertificate) shorten the re-check of a contact's topology,
+// and certificates that a pair stays apart skip its narrow phase, but neither ever changes a
+// result: the falling assembly (fast motion, contacts forming and breaking)
 // and a dense packing under a stress ramp (slow motion, where nearly every evaluation uses a
 // certificate) give the same bits with and without them, over 10^4 steps.
 TEST(Determinism, TopologyCertificatesDoNotChangeTheTrajectory) {
@@ -111,6 +112,8 @@ TEST(Determinism, TopologyCertificatesDoNotChangeTheTrajectory) {
     SCOPED_TRACE(run.name);
     expect_identical(run.with, run.without);
     EXPECT_EQ(run.without.certified_evaluations(), 0);
+    EXPECT_EQ(run.without.certified_separations(), 0);
+    EXPECT_GT(run.with.certified_separations(), 0);
     EXPECT_GT(run.with.contact_count(), 10);
     EXPECT_GT(run.with.certified_evaluations(), evaluations / 4)
         << run.with.certified_evaluations() << " of " << evaluations;

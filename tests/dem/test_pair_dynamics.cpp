@@ -245,6 +245,9 @@ TEST(PairDynamics, ABouncingContactLeavesNothingBehindWhenItOpens) {
   EXPECT_GE(openings, 2) << "the square must bounce";
   EXPECT_GT(steps_apart, 100);
   EXPECT_GT(sim.certified_evaluations(), 0);
+  // In flight the pair is apart on its certificate, which must lapse before every landing.
+  EXPECT_GT(sim.certified_separations(), steps_apart / 2);
+  EXPECT_EQ(reference.certified_separations(), 0);
   EXPECT_EQ(sim.position(0), reference.position(0));
   EXPECT_EQ(sim.velocity(0), reference.velocity(0));
   EXPECT_EQ(sim.angle(0), reference.angle(0));

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -449,6 +450,88 @@ TEST(ConvexOverlap, AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip) {
   EXPECT_GT(hinted_on_a, 1200);        // the new hint is a common outcome (measured: 1 808)
   EXPECT_GT(near_the_margin, 100);     // its margin is probed (measured: 366)
   EXPECT_GT(sharp_at_the_margin, 30);  // with corners below 1 degree (measured: 104)
+}
+
+// The distance of a point from a segment, and of two disjoint convex polygons (the smallest
+// vertex-to-edge distance either way).
+double segment_distance(const V& p, const V& q0, const V& q1) {
+  const V e = q1 - q0;
+  const double t = std::clamp((p - q0).dot(e) / e.squaredNorm(), 0.0, 1.0);
+  return (p - (q0 + t * e)).norm();
+}
+double polygon_distance(const std::vector<V>& a, const std::vector<V>& b) {
+  double d = std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<V>& p = pass == 0 ? a : b;
+    const std::vector<V>& q = pass == 0 ? b : a;
+    for (const V& v : p)
+      for (std::size_t k = 0; k < q.size(); ++k) d = std::min(d, segment_distance(v, q[k], q[(k + 1) % q.size()]));
+  }
+  return d;
+}
+
+// hint_separation, which the DEM's certificates that a pair stays apart are made of: the
+// distance of the other polygon beyond the hinted edge's line (the wedges of the test above,
+// whose tip is the nearest vertex: known to the rounding of the construction), never more
+// than the distance of the two polygons, the same for a hint on an edge of a and on the same
+// edge as one of b (the pair swapped), and wherever it exceeds kHintSeparationUlps ulps of
+// the coordinates the narrow phase accepts that hint (or separates the boxes first).
+TEST(ConvexOverlap, HintSeparationIsTheGapBeyondTheEdgeAndTheHintHoldsBeyondItsMargin) {
+  Random rng(20261219);
+  int accepted = 0, within_four_margins = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
+    const V shift(offset * rng.uniform(0.5, 1.0), offset * rng.uniform(-1.0, -0.5));
+    const int na = 3 + static_cast<int>(rng.below(10));
+    const auto a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+    const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
+    const V p0 = a[static_cast<std::size_t>(k)], p1 = a[static_cast<std::size_t>((k + 1) % na)];
+    const V e = p1 - p0, out = V(e.y(), -e.x()).normalized();
+    const double scale = 1.0 + offset;
+    const double gap = std::pow(10.0, rng.uniform(-16.0, -1.0)) * scale;
+    const V tip = p0 + e * rng.uniform(0.3, 0.7) + out * gap;
+    const double opening = std::pow(10.0, rng.uniform(-2.0, 0.0));
+    const double tilt = rng.uniform(-1.0, 1.0) * (0.5 * M_PI - 0.5 * opening) / 3.0;
+    auto along = [&](double angle) {
+      const double c = std::cos(angle), s = std::sin(angle);
+      return V(c * out.x() - s * out.y(), s * out.x() + c * out.y());
+    };
+    std::vector<V> b = {tip, tip + 0.5 * along(tilt + 0.5 * opening), tip + 0.5 * along(tilt - 0.5 * opening)};
+    if (area_of(b) < 0.0) std::reverse(b.begin(), b.end());
+    const int mb = static_cast<int>(b.size());
+    const int hint = kSeparatingEdgeOfA + k;
+    const double separation = hint_separation(a.data(), na, b.data(), mb, hint);
+    // The construction's rounding: a few ulps of the coordinates.
+    const double rounding = 16.0 * DBL_EPSILON * scale;
+    ASSERT_NEAR(separation, gap, rounding) << trial;
+    ASSERT_LE(separation, polygon_distance(a, b) + rounding) << trial;
+    // The same edge as an edge of b, the pair swapped: the same distance to the bit.
+    ASSERT_EQ(hint_separation(b.data(), mb, a.data(), na, k), separation) << trial;
+
+    const PolygonBounds ba = polygon_bounds(a.data(), na), bb = polygon_bounds(b.data(), mb);
+    const double margin = kHintSeparationUlps * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+    within_four_margins += separation > margin && separation < 4.0 * margin;
+    if (separation > margin) {
+      const bool boxes_apart = ba.hi_x <= bb.lo_x || bb.hi_x <= ba.lo_x || ba.hi_y <= bb.lo_y ||
+                               bb.hi_y <= ba.lo_y;
+      int h = hint;
+      const ConvexOverlap ov = convex_overlap(a.data(), na, ba, b.data(), mb, bb, &h);
+      ASSERT_EQ(ov.area, 0.0) << trial;
+      ASSERT_EQ(h, boxes_apart ? -1 : hint) << "the hint was not accepted; trial " << trial;
+      int h_swapped = k;
+      convex_overlap(b.data(), mb, bb, a.data(), na, ba, &h_swapped);
+      ASSERT_EQ(h_swapped, boxes_apart ? -1 : k) << trial;
+      accepted += !boxes_apart;
+    }
+  }
+  EXPECT_GT(accepted, 1000);          // the margin is passed with the boxes overlapping
+  EXPECT_GT(within_four_margins, 40);  // and probed near it
+  // No hint, or one that names no edge: -infinity.
+  const std::vector<V> sq = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_EQ(hint_separation(sq.data(), 4, sq.data(), 4, -1), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(hint_separation(sq.data(), 4, sq.data(), 4, 4), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(hint_separation(sq.data(), 4, sq.data(), 4, kSeparatingEdgeOfA + 4),
+            -std::numeric_limits<double>::infinity());
 }
 
 // The pairs the exactness and equivalence tests run through, by kind (trial % 7): random
