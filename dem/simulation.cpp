@@ -146,6 +146,7 @@ void Simulation::init_derived() {
                                        vertex_offset_[k + 1] - vertex_offset_[k])
                             .r;
   particle_wall_reaction_.assign(n, {0, 0, 0, 0});
+  near_wall_.assign(n, 0);
   net_force_.assign(n, Eigen::Vector3d::Zero());
 }
 
@@ -637,22 +638,31 @@ void Simulation::step_phases(StepFlags& flags) {
         const double phi_i = r0[3 * i + 2], phi_j = r0[3 * j + 2];
         // The motion of the pair relative to each other since its certificate was made: the
         // change of the centre line plus each polygon's rotation times its vertex radius.
-        if (sc && sc->geometry.valid())
-          sc->geometry.motion = std::abs(d.x() - sc->dx) + std::abs(d.y() - sc->dy) +
-                                std::abs(phi_i - sc->phi_i) * bound_[i] +
-                                std::abs(phi_j - sc->phi_j) * bound_[j];
+        // (The narrow phase's certificate is assembled on the stack: what it changes of the
+        // slot's line is written back only where it changed.)
+        TopologyCertificate cert;
+        if (sc) {
+          cert.allowed_motion = sc->allowed_motion;
+          cert.magnitude = sc->magnitude;
+          if (cert.valid())
+            cert.motion = std::abs(d.x() - sc->dx) + std::abs(d.y() - sc->dy) +
+                          std::abs(phi_i - sc->phi_i) * bound_[i] +
+                          std::abs(phi_j - sc->phi_j) * bound_[j];
+        }
         int hint = sl.separating_edge;
         ContactTopology topology = sl.topology;
         ov = convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
                             vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
                             &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
                             vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &hint,
-                            &topology, sc ? &sc->geometry : nullptr);
+                            &topology, sc ? &cert : nullptr);
         if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
         if (topology != sl.topology) sl.topology = topology;
         if (sc) {
-          if (sc->geometry.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
-          certified += sc->geometry.used;
+          if (cert.allowed_motion != sc->allowed_motion) sc->allowed_motion = cert.allowed_motion;
+          if (cert.magnitude != sc->magnitude) sc->magnitude = cert.magnitude;
+          if (cert.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
+          certified += cert.used;
         }
       }
       const bool touches = ov.area > 0.0;
@@ -696,7 +706,7 @@ void Simulation::step_phases(StepFlags& flags) {
       Slot& sl = slots_[s];
       sl.xi = 0.0;
       slot_force_[s] = SlotForce{};
-      slot_certificate_[s].geometry.clear();
+      slot_certificate_[s].clear_topology();
       slot_certificate_[s].apart_gap = -1.0;
       sl.active = false;
     }
@@ -773,13 +783,17 @@ void Simulation::step_phases(StepFlags& flags) {
     const Eigen::Vector2d x = positions_[k];
     const Eigen::Vector2d v(r1[3 * k] * inv_dt, r1[3 * k + 1] * inv_dt);
     const double omega = r1[3 * k + 2] * inv_dt;
-    auto& reaction = particle_wall_reaction_[k];
-    reaction = {0, 0, 0, 0};
+    // Only a particle whose bounding circle reaches a wall has its reactions written (and
+    // summed by advance_walls): the step leaves the other particles' entries as they are.
+    near_wall_[k] = 0;
     if (walls_on) {
       // Cheap reject: the bounding circle does not reach any wall.
       const double rb = bound_[k];
       if (x.x() - rb < wall_pos[kLeftWall] || x.x() + rb > wall_pos[kRightWall] ||
           x.y() - rb < wall_pos[kBottomWall] || x.y() + rb > wall_pos[kTopWall]) {
+        near_wall_[k] = 1;
+        auto& reaction = particle_wall_reaction_[k];
+        reaction = {0, 0, 0, 0};
         const Eigen::Vector2d* vert = &world_vertices_[static_cast<std::size_t>(vertex_offset_[k])];
         for (int q = 0, nv = vertex_offset_[k + 1] - vertex_offset_[k]; q < nv; ++q) {
           const Eigen::Vector2d arm = vert[q] - x;
@@ -849,8 +863,11 @@ void Simulation::advance_walls(const std::array<double, 4>& wall_pos) {
   const std::size_t n = shapes_.size();
   const double dt = particles_.dt();
   wall_reaction_total_ = {0, 0, 0, 0};
+  // In particle order, over the particles near a wall: the others' reactions are +0, and
+  // adding +0 to a sum that starts at +0 leaves its bits as they are.
   for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t w = 0; w < 4; ++w) wall_reaction_total_[w] += particle_wall_reaction_[k][w];
+    if (near_wall_[k])
+      for (std::size_t w = 0; w < 4; ++w) wall_reaction_total_[w] += particle_wall_reaction_[k][w];
   if (!walls_enabled_) return;
   const double t_new = time_ + dt;
   const double width_now = wall_pos[kRightWall] - wall_pos[kLeftWall];

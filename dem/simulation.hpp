@@ -254,7 +254,9 @@ class Simulation {
   };
   // The rest of the result of the last evaluation, for the observers only (meaningful where
   // the slot is active).
-  struct SlotRecord {
+  // (Aligned to a cache line: a record written at every step of a contact is one line, not
+  // the parts of two, each read before it is written back.)
+  struct alignas(64) SlotRecord {
     bool sliding = false;
     bool too_deep = false;     // overlap beyond max_overlap_fraction
     double area = 0.0;
@@ -278,12 +280,18 @@ class Simulation {
   // other's vertices, as seen from it, by at most its angle times their distance from its
   // centre), so while M is below the gap the narrow phase would say "apart" again, with the
   // same bits as skipping it (the hint it would update does not enter any result).
-  struct SlotCertificate {
-    TopologyCertificate geometry;
-    double dx = 0.0, dy = 0.0;           // x_j - x_i
-    double phi_i = 0.0, phi_j = 0.0;     // orientations
-    double apart_gap = -1.0, apart_lever = 0.0;
+  //
+  // One cache line: of the topology certificate only what it keeps between calls (its
+  // per-call fields, the motion in and the flags out, are on the stack of the pair loop).
+  struct alignas(64) SlotCertificate {
+    double allowed_motion = -1.0, magnitude = 0.0;  // TopologyCertificate's, of a contact
+    double dx = 0.0, dy = 0.0;                      // x_j - x_i
+    double phi_i = 0.0, phi_j = 0.0;                // orientations
+    double apart_gap = -1.0, apart_lever = 0.0;     // of a pair apart
+    void clear_topology() { allowed_motion = -1.0; }
   };
+  static_assert(sizeof(SlotCertificate) == 64 && sizeof(SlotRecord) == 64,
+                "a slot's certificate and its record are one cache line each");
 
   // What the threads of one step report (the step throws after its parallel region).
   struct StepFlags {
@@ -339,7 +347,8 @@ class Simulation {
   std::vector<int> adjacency_offset_;
   std::vector<int> adjacency_split_;
   std::vector<int> adjacency_;
-  std::vector<std::array<double, 4>> particle_wall_reaction_;
+  std::vector<std::array<double, 4>> particle_wall_reaction_;  // meaningful where near_wall_
+  std::vector<unsigned char> near_wall_;  // the bounding circle reached a wall at the last step
   std::array<double, 4> wall_reaction_total_{};
   std::vector<Eigen::Vector3d> net_force_;  // fx, fy, torque of the last evaluation
   std::vector<ContactSpring> pending_springs_;  // from a loaded state, until first build
