@@ -51,4 +51,19 @@ ContactForce ContactLaw::evaluate(const ContactGeometry& g, const ContactBody& i
   return out;
 }
 
+ContactForce ContactLaw::elastic_part(const ContactGeometry& g, const PairConstants& pair,
+                                      double xi, bool sliding) const {
+  // The arithmetic of evaluate(): in the sliding case it left xi = -f_t / k_t (k_t > 0, or
+  // it could not slide), so f_t has the sign of -xi.
+  ContactForce out;
+  const double c_len = g.contact_line.norm();
+  if (!(g.area > 0.0) || !(c_len > 0.0)) return out;
+  const Eigen::Vector2d t = g.contact_line / c_len;
+  out.normal = Eigen::Vector2d(t.y(), -t.x());
+  out.normal_elastic = k_n * g.area * pair.inv_contact_length;
+  out.tangential_elastic = sliding ? std::copysign(mu * out.normal_elastic, -xi) : -k_t * xi;
+  out.sliding = sliding;
+  return out;
+}
+
 }  // namespace soilprobe::dem

@@ -88,6 +88,12 @@ struct ContactLaw {
   /// only the kinematics (x, v, omega) of the bodies, not their mass and radius.
   ContactForce evaluate(const ContactGeometry& g, const ContactBody& i, const ContactBody& j,
                         const PairConstants& pair, double dt, double* xi) const;
+  /// The elastic part of what evaluate() returned (normal, normal_elastic,
+  /// tangential_elastic, sliding; no force, no torques), bit for bit, from the same geometry,
+  /// the spring xi it left and whether it was sliding: so that the DEM need not keep it for
+  /// its observers at every step.
+  ContactForce elastic_part(const ContactGeometry& g, const PairConstants& pair, double xi,
+                            bool sliding) const;
 
   /// 1/L_c and m of bodies of radii R and masses m (an infinite mass, a fixed support,
   /// gives m = the other mass).

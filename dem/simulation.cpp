@@ -333,23 +333,36 @@ double Simulation::demanded_stress(Axis axis) const {
   return axis_[static_cast<int>(axis)].stress(time_);
 }
 
+ContactRecord Simulation::contact_record(std::size_t s) const {
+  // The narrow phase on the polygons as the last step placed them, from the topology it
+  // found: the same function of the same values as in the step (with or without the hint and
+  // the certificate it had there, which never change a result), so the same bits.
+  const Slot& sl = slots_[s];
+  const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
+  ContactTopology topology = sl.topology;
+  const ConvexOverlap ov = convex_overlap(
+      &world_vertices_[static_cast<std::size_t>(vertex_offset_[i])], vertex_offset_[i + 1] - vertex_offset_[i],
+      bounds_[i], &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
+      vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], nullptr, &topology);
+  const ContactForce elastic =
+      evaluated_law_.elastic_part({ov.area, ov.centroid, ov.contact_line}, sl.pair, sl.xi, sl.sliding);
+  ContactRecord r;
+  r.i = sl.i;
+  r.j = sl.j;
+  r.point = ov.centroid;
+  r.normal = elastic.normal;
+  r.force_on_j = slot_force_[s].force_on_j;
+  r.area = ov.area;
+  r.normal_elastic = elastic.normal_elastic;
+  r.tangential_elastic = elastic.tangential_elastic;
+  r.sliding = elastic.sliding;
+  return r;
+}
+
 std::vector<ContactRecord> Simulation::contacts() const {
   std::vector<ContactRecord> out;
-  for (std::size_t k = 0; k < slots_.size(); ++k) {
-    if (!slots_[k].active) continue;
-    const SlotRecord& s = slot_record_[k];
-    ContactRecord r;
-    r.i = slots_[k].i;
-    r.j = slots_[k].j;
-    r.point = s.point;
-    r.normal = s.normal;
-    r.force_on_j = slot_force_[k].force_on_j;
-    r.area = s.area;
-    r.normal_elastic = s.fn;
-    r.tangential_elastic = s.ft;
-    r.sliding = s.sliding;
-    out.push_back(r);
-  }
+  for (std::size_t k = 0; k < slots_.size(); ++k)
+    if (slots_[k].active) out.push_back(contact_record(k));
   return out;
 }
 
@@ -368,7 +381,7 @@ double Simulation::solid_area() const {
 double Simulation::overlap_area() const {
   double a = 0;
   for (std::size_t k = 0; k < slots_.size(); ++k)
-    if (slots_[k].active) a += slot_record_[k].area;
+    if (slots_[k].active) a += contact_record(k).area;
   return a;
 }
 
@@ -450,6 +463,7 @@ void Simulation::step() {
   // region, naming the first culprit in a deterministic order.
   const int nthreads = threads_;
   StepFlags flags;
+  evaluated_law_ = law_;
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
   step_phases(flags);
   if (flags.too_deep.load()) report_deep_overlap();
@@ -503,7 +517,6 @@ void Simulation::rebuild_contacts() {
   slots_.swap(next);
   slot_certificate_.swap(next_certificate);
   slot_force_.assign(slots_.size(), SlotForce{});
-  slot_record_.assign(slots_.size(), SlotRecord{});
   update_pair_constants();
 
   // Adjacency (CSR): the slots of every particle in increasing slot order, so that each
@@ -714,7 +727,6 @@ void Simulation::step_phases(StepFlags& flags) {
       const std::ptrdiff_t s = s_begin + touching[q];
       Slot& sl = slots_[static_cast<std::size_t>(s)];
       SlotForce& sf = slot_force_[static_cast<std::size_t>(s)];
-      SlotRecord& rec = slot_record_[static_cast<std::size_t>(s)];
       const ConvexOverlap& ov = overlap[s - s_begin];
       sl.active = true;
       const std::size_t i = static_cast<std::size_t>(sl.i), j = static_cast<std::size_t>(sl.j);
@@ -729,14 +741,9 @@ void Simulation::step_phases(StepFlags& flags) {
       sf.force_on_j = f.force_on_j;
       sf.torque[0] = f.torque_on_i;
       sf.torque[1] = f.torque_on_j;
-      rec.area = ov.area;
-      rec.point = ov.centroid;
-      rec.normal = f.normal;
-      rec.fn = f.normal_elastic;
-      rec.ft = f.tangential_elastic;
-      rec.sliding = f.sliding;
-      rec.too_deep = ov.area > max_frac * std::min(area_[i], area_[j]);
-      if (rec.too_deep) flags.too_deep.store(true, std::memory_order_relaxed);
+      sl.sliding = f.sliding;
+      if (ov.area > max_frac * std::min(area_[i], area_[j]))
+        flags.too_deep.store(true, std::memory_order_relaxed);
     }
   }
   if (certified > 0) {
@@ -899,8 +906,9 @@ void Simulation::report_deep_overlap() const {
   const double max_frac = params_.max_overlap_fraction;
   for (std::size_t k = 0; k < slots_.size(); ++k) {
     const Slot& sl = slots_[k];
-    const SlotRecord& rec = slot_record_[k];
-    if (sl.active && rec.too_deep)
+    if (!sl.active) continue;
+    const ContactRecord rec = contact_record(k);
+    if (rec.area > max_frac * std::min(area_[static_cast<std::size_t>(sl.i)], area_[static_cast<std::size_t>(sl.j)]))
       throw ComputationError(
           "unstable time step: the overlap of polygons " + std::to_string(sl.i) + " and " +
           std::to_string(sl.j) + " is " +

@@ -240,6 +240,12 @@ class Simulation {
     // the four arrays (half the candidates of a dense packing; at large N the step's arrays
     // live in L3 and beyond, where every written line is a read and a write-back).
     bool active = true;
+    // At the Coulomb limit in the last evaluation. With xi, the topology and the placed
+    // polygons (world_vertices_, bounds_: those of the last step until the next one) it is
+    // all the observers need to recompute the last evaluation's record to the bit
+    // (contact_record): the step keeps no record of its own, 64 B less written per contact
+    // and step.
+    bool sliding = false;
     ContactTopology topology;  // of the overlap at the last step (carried like xi)
   };
   static_assert(sizeof(Slot) == 40, "the slot the pair loop streams through stays 40 B");
@@ -252,19 +258,6 @@ class Simulation {
     // index rather than a branch.
     double torque[2] = {0.0, 0.0};
   };
-  // The rest of the result of the last evaluation, for the observers only (meaningful where
-  // the slot is active).
-  // (Aligned to a cache line: a record written at every step of a contact is one line, not
-  // the parts of two, each read before it is written back.)
-  struct alignas(64) SlotRecord {
-    bool sliding = false;
-    bool too_deep = false;     // overlap beyond max_overlap_fraction
-    double area = 0.0;
-    double fn = 0.0, ft = 0.0;
-    Eigen::Vector2d point = Eigen::Vector2d::Zero();
-    Eigen::Vector2d normal = Eigen::Vector2d::Zero();
-  };
-
   // A slot's certificate and the relative pose of the pair when it was made (the reference
   // the motion is measured from). Not part of the state: without one the narrow phase
   // decides in full, with the same result.
@@ -290,8 +283,7 @@ class Simulation {
     double apart_gap = -1.0, apart_lever = 0.0;     // of a pair apart
     void clear_topology() { allowed_motion = -1.0; }
   };
-  static_assert(sizeof(SlotCertificate) == 64 && sizeof(SlotRecord) == 64,
-                "a slot's certificate and its record are one cache line each");
+  static_assert(sizeof(SlotCertificate) == 64, "a slot's certificate is one cache line");
 
   // What the threads of one step report (the step throws after its parallel region).
   struct StepFlags {
@@ -304,12 +296,15 @@ class Simulation {
   void update_pair_constants();  // of every slot, from the masses, radii and fixed flags
   void step_phases(StepFlags& flags);  // the body of the parallel region of step()
   void make_apart_certificate(std::ptrdiff_t s);  // of slot s, a pair apart (SlotCertificate)
+  // The last evaluation of slot s (active), as the observers report it (Slot::sliding).
+  ContactRecord contact_record(std::size_t s) const;
   void advance_walls(const std::array<double, 4>& wall_pos);
   [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void report_instability(double vmax) const;
 
   DemParameters params_;
   ContactLaw law_;
+  ContactLaw evaluated_law_;  // the law of the last step (what contact_record recomputes with)
   std::vector<PolygonShape> shapes_;
   std::vector<double> mass_, inertia_, radius_, bound_, area_;
   double kappa_ = 0.0;  // max m r_b^2 / I over the shapes
@@ -336,7 +331,6 @@ class Simulation {
   Eigen::Vector2d x_cm_ = Eigen::Vector2d::Zero();  // centre of mass at the predicted state
   std::vector<Slot> slots_;                 // one per candidate pair, sorted (i, j)
   std::vector<SlotForce> slot_force_;       // parallel to slots_
-  std::vector<SlotRecord> slot_record_;     // parallel to slots_
   std::vector<SlotCertificate> slot_certificate_;  // parallel to slots_
   bool use_certificates_ = true;
   std::int64_t certified_evaluations_ = 0;

@@ -175,3 +175,43 @@ TEST(ContactLaw, NoOverlapMeansNoForceAndTheSpringIsForgotten) {
   EXPECT_EQ(f.force_on_j, Vector2d::Zero());
   EXPECT_EQ(xi, 0.0);
 }
+
+// What the DEM's observers recompute of a contact after its step (Simulation::contacts):
+// ContactLaw::elastic_part from the geometry, the spring evaluate() left and its sliding
+// flag gives the bits of evaluate()'s normal, elastic forces and flag, sticking or sliding,
+// whatever the tangential velocity's sign, with friction and without.
+TEST(ContactLaw, TheElasticPartIsRecomputedToTheBitFromTheSpringItLeft) {
+  DemParameters p;
+  const double h = p.ell;
+  int sliding = 0, sticking = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double delta = (1e-4 + 1e-3 * (trial % 17) / 17.0) * h;
+    const double phi = 0.37 * trial;
+    Pair pr{test::rectangle(h, h), test::rectangle(h, 0.7 * h), {0, 0},
+            {(h - delta) * std::cos(phi), (h - delta) * std::sin(phi)}, 0.0, phi};
+    const ConvexOverlap ov = pr.overlap();
+    ASSERT_GT(ov.area, 0.0);
+    ContactLaw law(p);
+    if (trial % 5 == 0) law.mu = 0.0;
+    ContactBody bi = body(pr.a, pr.xa, p.rho), bj = body(pr.b, pr.xb, p.rho);
+    // Tangential speeds from tiny to far beyond the Coulomb limit over one step.
+    bj.v = Vector2d(std::sin(1.3 * trial), std::cos(2.1 * trial)) * std::pow(10.0, -6.0 + 5.0 * (trial % 7) / 6.0);
+    bj.omega = 0.1 * std::sin(trial);
+    double xi = trial % 3 == 0 ? 0.0 : 1e-7 * h * std::sin(0.7 * trial);
+    const ContactGeometry g{ov.area, ov.centroid, ov.contact_line};
+    const ContactForce f = law.evaluate(g, bi, bj, p.dt(), &xi);
+    const ContactForce e = law.elastic_part(g, law.pair_constants(bi, bj), xi, f.sliding);
+    ASSERT_EQ(e.normal, f.normal) << trial;
+    ASSERT_EQ(e.normal_elastic, f.normal_elastic) << trial;
+    ASSERT_EQ(e.tangential_elastic, f.tangential_elastic) << trial;
+    ASSERT_EQ(std::signbit(e.tangential_elastic), std::signbit(f.tangential_elastic)) << trial;
+    ASSERT_EQ(e.sliding, f.sliding) << trial;
+    (f.sliding ? sliding : sticking) += 1;
+  }
+  EXPECT_GT(sliding, 300);
+  EXPECT_GT(sticking, 300);
+  // No area: nothing, as evaluate() gives.
+  const ContactForce none = ContactLaw(p).elastic_part({0.0, Vector2d::Zero(), Vector2d(1, 0)}, {}, 0.0, false);
+  EXPECT_EQ(none.normal_elastic, 0.0);
+  EXPECT_EQ(none.normal, Vector2d::Zero());
+}

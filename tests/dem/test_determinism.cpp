@@ -3,6 +3,7 @@
 // Also: state files reject corruption, and bad parameters are named.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -118,6 +119,40 @@ TEST(Determinism, TopologyCertificatesDoNotChangeTheTrajectory) {
     EXPECT_GT(run.with.certified_evaluations(), evaluations / 4)
         << run.with.certified_evaluations() << " of " << evaluations;
   }
+}
+
+// The contacts the observers see are recomputed from what the last step left (the placed
+// polygons, each contact's topology, spring and sliding flag: Simulation::contact_record),
+// not kept by the step. With the contacts undamped (alpha1, alpha2 -> infinity) the force the
+// step applied is f_n n + f_t t, so every record's area, normal and elastic forces must give
+// back the force the step summed, within rounding, sliding contacts at f_t = mu f_n.
+TEST(Observers, ContactRecordsAreThoseOfTheLastStep) {
+  DemParameters p;
+  p.alpha1 = p.alpha2 = 1e30;
+  Simulation sim = compressed_tiling(p, 8, 8, 9, 0.002);
+  sim.set_axis_control(Axis::X, AxisControl::constant_stress(16e3));
+  sim.set_axis_control(Axis::Y, AxisControl::smooth_ramp(16e3, 40e3, 0.0, 3e3 * p.dt()));
+  int sliding = 0, checked = 0;
+  for (int round = 0; round < 6; ++round) {
+    sim.advance(500);
+    double area = 0.0;
+    for (const ContactRecord& c : sim.contacts()) {
+      const Eigen::Vector2d t(-c.normal.y(), c.normal.x());
+      const Eigen::Vector2d f = c.normal_elastic * c.normal + c.tangential_elastic * t;
+      ASSERT_NEAR((f - c.force_on_j).norm(), 0.0, 1e-12 * c.force_on_j.norm()) << c.i << " " << c.j;
+      ASSERT_GT(c.area, 0.0);
+      ASSERT_NEAR(c.normal.norm(), 1.0, 1e-15);
+      if (c.sliding) {
+        ASSERT_EQ(std::abs(c.tangential_elastic), p.mu * c.normal_elastic);
+        ++sliding;
+      }
+      area += c.area;
+      ++checked;
+    }
+    EXPECT_EQ(area, sim.overlap_area());
+  }
+  EXPECT_GT(checked, 600);
+  EXPECT_GT(sliding, 0);
 }
 
 TEST(StateFile, RoundTripIsExactAndCorruptionIsDetected) {
