@@ -6,6 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "common/error.hpp"
 #include "dem/convex_overlap.hpp"
 
@@ -17,6 +21,26 @@ constexpr double kInfiniteMass = std::numeric_limits<double>::infinity();
 // Slots per block of the pair loop (step phase 4): the overlaps of a block are computed
 // before their contact forces (see there); 32 overlaps are 1.8 kB of stack.
 constexpr std::ptrdiff_t kSlotBlock = 32;
+// Particles per band of the fused phases 4-5 (see there): a band's slots, forces and
+// integrator state (~1 kB per particle) stay in the second-level cache between the pair
+// loop and the corrector.
+constexpr std::ptrdiff_t kParticleBand = 128;
+
+// The team of the parallel region of step() (one thread in a serial run or without OpenMP).
+int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+int team_member() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
 
 // The rounding margin of a certificate that a pair is apart [m]: 2^22 ulps of the larger
 // coordinate magnitude of the two polygons (|x|_inf + R), more than the narrow phase's hint
@@ -547,6 +571,28 @@ void Simulation::rebuild_contacts() {
       ++a;
     adjacency_split_[k] = a;
   }
+  // What the bands of the step need (step_phases, 4-5): where the slots of each i begin,
+  // and each particle's lowest partner (the i of its first slot, itself if it has none below).
+  slot_start_.assign(n + 1, 0);
+  for (const Slot& s : slots_) ++slot_start_[static_cast<std::size_t>(s.i) + 1];
+  for (std::size_t k = 0; k < n; ++k) slot_start_[k + 1] += slot_start_[k];
+  lowest_partner_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int a = adjacency_offset_[k];
+    lowest_partner_[k] = a < adjacency_split_[k]
+                             ? slots_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])].i
+                             : static_cast<int>(k);
+  }
+  // The polygons the slots of particles 0 .. k read: 0 .. placement_reach_[k] - 1 (slots are
+  // sorted by (i, j), so the last slot of i has its largest j).
+  placement_reach_.resize(n);
+  int reach = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    reach = std::max(reach, static_cast<int>(k) + 1);
+    const int last = slot_start_[k + 1] - 1;
+    if (last >= slot_start_[k]) reach = std::max(reach, slots_[static_cast<std::size_t>(last)].j + 1);
+    placement_reach_[k] = reach;
+  }
 }
 
 // Runs inside the parallel region of step() on every thread of the team (or on the one
@@ -589,30 +635,40 @@ void Simulation::step_phases(StepFlags& flags) {
   const auto& r0 = particles_.r(0);
   const auto& r1 = particles_.r(1);
 
-  // 3. Vertices at the predicted poses, and what the narrow phase needs of each polygon.
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
-    const std::size_t k = static_cast<std::size_t>(kk);
-    const std::size_t o = static_cast<std::size_t>(vertex_offset_[k]);
-    const int nv = vertex_offset_[k + 1] - vertex_offset_[k];
-    Eigen::Vector2d* v = &world_vertices_[o];
-    place_vertices(&body_vertices_[o], nv, positions_[k], r0[3 * k + 2], v);
-    bounds_[k] = rigid_polygon_bounds(v, nv, vertex_radius_[k]);
+  // 3. Vertices at the predicted poses, and what the narrow phase needs of each polygon: in
+  // bands with phases 4-5 (below), a band's slots after every polygon they touch is placed.
+  // Here only the head of this thread's range, the polygons that the previous thread's slots
+  // reach (placement_reach_), so that after the barrier no thread reads a polygon another
+  // is still placing.
+  const int team = team_size(), me = team_member();
+  const std::ptrdiff_t p_begin = n * me / team, p_end = n * (me + 1) / team;
+  auto place = [&](std::ptrdiff_t a, std::ptrdiff_t b) __attribute__((always_inline)) {
+    for (std::ptrdiff_t kk = a; kk < b; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk);
+      const std::size_t o = static_cast<std::size_t>(vertex_offset_[k]);
+      const int nv = vertex_offset_[k + 1] - vertex_offset_[k];
+      Eigen::Vector2d* v = &world_vertices_[o];
+      place_vertices(&body_vertices_[o], nv, positions_[k], r0[3 * k + 2], v);
+      bounds_[k] = rigid_polygon_bounds(v, nv, vertex_radius_[k]);
+    }
+  };
+  std::ptrdiff_t placed = p_begin;
+  if (p_begin > 0 && p_begin < p_end) {
+    placed = std::min<std::ptrdiff_t>(p_end, placement_reach_[static_cast<std::size_t>(p_begin - 1)]);
+    place(p_begin, placed);
   }
+#pragma omp barrier
 
   // 4. Every candidate pair into its own slot, in blocks of slots: first the overlap of every
   // pair of the block, then the contact law of those that touch. (Why two passes: each
   // evaluation ends in a chain of divisions and a square root that the next step of the same
   // contact waits for; the overlaps of different pairs are independent, so with the passes
   // apart the processor overlaps one pair's chain with the next pair's work.)
-  const std::ptrdiff_t ns = static_cast<std::ptrdiff_t>(slots_.size());
-  const std::ptrdiff_t n_blocks = (ns + kSlotBlock - 1) / kSlotBlock;
   const double max_frac = params_.max_overlap_fraction;
   const bool certificates = use_certificates_;
   std::int64_t certified = 0, separated = 0;
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t blk = 0; blk < n_blocks; ++blk) {
-    const std::ptrdiff_t s_begin = blk * kSlotBlock, s_end = std::min(ns, s_begin + kSlotBlock);
+  // The slots [s_begin, s_end) (at most kSlotBlock of them).
+  auto evaluate_block = [&](std::ptrdiff_t s_begin, std::ptrdiff_t s_end) __attribute__((always_inline)) {
     ConvexOverlap overlap[kSlotBlock];
     // The block's slots split by what they were at the last step, pairs apart and contacts
     // (each list in slot order), and, after the narrow phase, those that touch and those
@@ -745,18 +801,7 @@ void Simulation::step_phases(StepFlags& flags) {
       if (ov.area > max_frac * std::min(area_[i], area_[j]))
         flags.too_deep.store(true, std::memory_order_relaxed);
     }
-  }
-  if (certified > 0) {
-#pragma omp atomic
-    certified_evaluations_ += certified;
-  }
-  if (separated > 0) {
-#pragma omp atomic
-    certified_separations_ += separated;
-  }
-  // (implicit barrier: every thread sees the same flag; a too-deep overlap ends the step
-  // before anything is corrected.)
-  if (flags.too_deep.load()) return;
+  };
 
   // 5. Per particle: gather contact forces in slot order, walls, gravity; correct.
   const double k_n = params_.k_n;
@@ -770,9 +815,7 @@ void Simulation::step_phases(StepFlags& flags) {
   // A particle moving more than max_step_displacement ell per step: an energy blow-up.
   const double vmax = max_step_displacement * params_.ell / dt;
   const Eigen::Vector2d x_cm = x_cm_;
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
-    const std::size_t k = static_cast<std::size_t>(kk);
+  auto correct_particle = [&](std::size_t k) __attribute__((always_inline)) {
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
     double torque = 0.0;
     // In slot order: the slots where k is j, then those where k is i. An inactive slot's
@@ -824,7 +867,7 @@ void Simulation::step_phases(StepFlags& flags) {
     net_force_[k] = {f.x(), f.y(), torque};
     if (fixed_[k]) {
       // A support: predicted pose = current pose (all rates are zero); nothing to correct.
-      continue;
+      return;
     }
     particles_.correct(3 * k, f.x() / mass_[k]);
     particles_.correct(3 * k + 1, f.y() / mass_[k]);
@@ -832,7 +875,57 @@ void Simulation::step_phases(StepFlags& flags) {
     const double vx = particles_.velocity(3 * k), vy = particles_.velocity(3 * k + 1);
     if (!(f.allFinite() && std::isfinite(torque)) || !(vx * vx + vy * vy <= vmax * vmax))
       flags.bad_motion.store(true, std::memory_order_relaxed);
+  };
+
+  // 4-5 in bands. Each thread takes a contiguous range of particles and walks it one band of
+  // kParticleBand particles after another: first the slots whose i is in the band (4), then
+  // the band's particles (5). Why: at large N the step's arrays outgrow the last-level cache,
+  // and as two sweeps, one over all slots and then one over all particles, every force and
+  // velocity the corrector reads would have left the cache since the pair loop wrote or read
+  // it; a band's are still there. Why it gives the bits of the two sweeps: a slot (i, j) has
+  // i < j, so the slots of a band read only particles of the band and of later ones, none of
+  // them corrected yet; and the slots a particle k sums are (i, k), i < k, evaluated in k's
+  // band or an earlier one, and (k, j), in k's band. Across threads: a particle with a slot
+  // whose i is in an earlier thread's range (the first rows of the range, lowest_partner_)
+  // waits for the barrier, so no thread corrects a particle that another still reads.
+  std::ptrdiff_t last_deferred = p_begin - 1;
+  bool stop_correcting = false;
+  for (std::ptrdiff_t b0 = p_begin; b0 < p_end; b0 += kParticleBand) {
+    const std::ptrdiff_t b1 = std::min(p_end, b0 + kParticleBand);
+    const std::ptrdiff_t reach =
+        std::min<std::ptrdiff_t>(p_end, placement_reach_[static_cast<std::size_t>(b1 - 1)]);
+    if (reach > placed) place(placed, reach), placed = reach;
+    const std::ptrdiff_t s1 = slot_start_[static_cast<std::size_t>(b1)];
+    for (std::ptrdiff_t s = slot_start_[static_cast<std::size_t>(b0)]; s < s1; s += kSlotBlock)
+      evaluate_block(s, std::min(s1, s + kSlotBlock));
+    // A too-deep overlap ends the step: the rest of the slots are evaluated (the report
+    // names the first in slot order), nothing more is corrected.
+    stop_correcting = stop_correcting || flags.too_deep.load(std::memory_order_relaxed);
+    if (stop_correcting) continue;
+    for (std::ptrdiff_t kk = b0; kk < b1; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk);
+      if (lowest_partner_[k] < p_begin)
+        last_deferred = kk;
+      else
+        correct_particle(k);
+    }
   }
+  if (certified > 0) {
+#pragma omp atomic
+    certified_evaluations_ += certified;
+  }
+  if (separated > 0) {
+#pragma omp atomic
+    certified_separations_ += separated;
+  }
+#pragma omp barrier
+  // (Every thread sees the same flag: a too-deep overlap ends the step here.)
+  if (flags.too_deep.load()) return;
+  for (std::ptrdiff_t kk = p_begin; kk <= last_deferred; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    if (lowest_partner_[k] < p_begin) correct_particle(k);
+  }
+#pragma omp barrier
 
   // 6. Walls: reactions summed in particle order, then the stress or displacement program.
 #pragma omp single

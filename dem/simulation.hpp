@@ -341,6 +341,9 @@ class Simulation {
   std::vector<int> adjacency_offset_;
   std::vector<int> adjacency_split_;
   std::vector<int> adjacency_;
+  std::vector<int> slot_start_;      // n + 1: the first slot whose i is >= k
+  std::vector<int> lowest_partner_;  // the smallest i of k's slots (k if it is i in all)
+  std::vector<int> placement_reach_;  // prefix max of (k + 1, the largest j of k's slots + 1)
   std::vector<std::array<double, 4>> particle_wall_reaction_;  // meaningful where near_wall_
   std::vector<unsigned char> near_wall_;  // the bounding circle reached a wall at the last step
   std::array<double, 4> wall_reaction_total_{};

@@ -3,8 +3,11 @@
 // Also: state files reject corruption, and bad parameters are named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numeric>
+#include <random>
 #include <string>
 
 #include "common/atomic_file.hpp"
@@ -71,6 +74,40 @@ TEST(Determinism, OneAndTwoThreadsAreBitIdentical) {
   b.advance(kSteps);
   EXPECT_GT(a.contact_count(), 10);
   expect_identical(a, b);
+}
+
+// The step runs its pair loop and corrector in bands of particles, each thread on its own
+// range of particle numbers, and a particle with a slot that reaches back into an earlier
+// thread's range waits for the others (Simulation::step_phases, 3-5). With the particles
+// numbered at random, so that most slots reach across the ranges, one, two and three threads
+// still give the same bits (a particle corrected while another thread still read it would
+// give the reader its corrected velocity and the runs would part within a few steps).
+TEST(Determinism, ThreadsAgreeWhateverTheParticleNumbering) {
+  const SimulationState ordered = falling_assembly(7).state();
+  const std::size_t n = ordered.shapes.size();
+  std::vector<std::size_t> from(n);
+  std::iota(from.begin(), from.end(), std::size_t{0});
+  std::mt19937 rng(3);
+  std::shuffle(from.begin(), from.end(), rng);
+  SimulationState shuffled = ordered;
+  shuffled.springs.clear();  // (their pair keys would have to be renumbered: start without)
+  for (std::size_t k = 0; k < n; ++k) {
+    shuffled.shapes[k] = ordered.shapes[from[k]];
+    if (!ordered.fixed.empty()) shuffled.fixed[k] = ordered.fixed[from[k]];
+    for (int o = 0; o < GearState::kOrder; ++o)
+      for (std::size_t c = 0; c < 3; ++c)
+        shuffled.particles.r(o)[3 * k + c] = ordered.particles.r(o)[3 * from[k] + c];
+  }
+  Simulation one(shuffled), two(shuffled), three(shuffled);
+  one.set_threads(1);
+  two.set_threads(2);
+  three.set_threads(3);
+  one.advance(kSteps / 2);
+  two.advance(kSteps / 2);
+  three.advance(kSteps / 2);
+  EXPECT_GT(one.contact_count(), 10);
+  expect_identical(one, two);
+  expect_identical(one, three);
 }
 
 TEST(Determinism, ContinuationFromAStateFileIsBitIdentical) {
