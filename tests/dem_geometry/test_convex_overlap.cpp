@@ -90,6 +90,34 @@ std::vector<V> square(double x0, double y0, double side) {
   return {V(x0, y0), V(x0 + side, y0), V(x0 + side, y0 + side), V(x0, y0 + side)};
 }
 
+// The setting of the tests that put a corner of b beyond an edge of a: a random convex
+// polygon a near the origin or far from it (offset 0, 1e3 or 1e6 by trial), one of its edges
+// p0 -> p0 + e, and that edge's outward unit normal.
+struct EdgeOfA {
+  double scale = 1.0;  // 1 + the offset: the coordinates' magnitude
+  std::vector<V> a;
+  int na = 0, k = 0;
+  V p0, e, out;
+};
+EdgeOfA random_edge_of_a(Random& rng, int trial) {
+  EdgeOfA c;
+  const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
+  const V shift(offset * rng.uniform(0.5, 1.0), offset * rng.uniform(-1.0, -0.5));
+  c.na = 3 + static_cast<int>(rng.below(10));
+  c.a = random_convex_polygon(rng, c.na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
+  c.k = static_cast<int>(rng.below(static_cast<unsigned>(c.na)));
+  c.p0 = c.a[static_cast<std::size_t>(c.k)];
+  c.e = c.a[static_cast<std::size_t>((c.k + 1) % c.na)] - c.p0;
+  c.out = V(c.e.y(), -c.e.x()).normalized();
+  c.scale = 1.0 + offset;
+  return c;
+}
+// The unit vector at `angle` from `out` (counter-clockwise).
+V turned(const V& out, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return V(c * out.x() - s * out.y(), s * out.x() + c * out.y());
+}
+
 }  // namespace
 
 TEST(ConvexOverlap, RandomPairsMatchExactRationalArithmetic) {
@@ -390,16 +418,13 @@ TEST(ConvexOverlap, AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip) {
   Random rng(20261218);
   int hinted_on_a = 0, near_the_margin = 0, sharp_at_the_margin = 0;
   for (int trial = 0; trial < 6000; ++trial) {
-    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
-    const V shift(offset * rng.uniform(0.5, 1.0), offset * rng.uniform(-1.0, -0.5));
-    const int na = 3 + static_cast<int>(rng.below(10));
-    const auto a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
-    const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
-    const V p0 = a[static_cast<std::size_t>(k)], p1 = a[static_cast<std::size_t>((k + 1) % na)];
-    const V e = p1 - p0, out = V(e.y(), -e.x()).normalized();
+    const EdgeOfA edge = random_edge_of_a(rng, trial);
+    const std::vector<V>& a = edge.a;
+    const int na = edge.na;
+    const V p0 = edge.p0, e = edge.e, out = edge.out;
+    const double scale = edge.scale;
     // The gap: log-uniform from 1e-17 to 1e-3 of the coordinates' scale (the margin is ~2e-10
     // of it); one pair in eight overlaps by a gap of rounding size instead.
-    const double scale = 1.0 + offset;
     double gap = std::pow(10.0, rng.uniform(-17.0, -3.0)) * scale;
     if (trial % 8 == 0) gap = -rng.uniform(0.0, 1e-13) * scale;
     const V tip = p0 + e * rng.uniform(0.3, 0.7) + out * gap;
@@ -408,10 +433,7 @@ TEST(ConvexOverlap, AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip) {
     const double opening = std::pow(10.0, rng.uniform(-3.5, 0.0));
     const double tilt = rng.uniform(-1.0, 1.0) * (0.5 * M_PI - 0.5 * opening) / 3.0;
     const double length = rng.uniform(0.2, 1.0);
-    auto along = [&](double angle) {
-      const double c = std::cos(angle), s = std::sin(angle);
-      return V(c * out.x() - s * out.y(), s * out.x() + c * out.y());
-    };
+    auto along = [&](double angle) { return turned(out, angle); };
     std::vector<V> b = {tip, tip + length * along(tilt + 0.5 * opening),
                         tip + length * along(tilt - 0.5 * opening)};
     if (rng.below(2))  // a quadrilateral: a fourth vertex behind the wedge
@@ -480,22 +502,16 @@ TEST(ConvexOverlap, HintSeparationIsTheGapBeyondTheEdgeAndTheHintHoldsBeyondItsM
   Random rng(20261219);
   int accepted = 0, within_four_margins = 0;
   for (int trial = 0; trial < 4000; ++trial) {
-    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 1e3 : 1e6);
-    const V shift(offset * rng.uniform(0.5, 1.0), offset * rng.uniform(-1.0, -0.5));
-    const int na = 3 + static_cast<int>(rng.below(10));
-    const auto a = random_convex_polygon(rng, na, shift, rng.uniform(0.3, 1.0), rng.uniform(0.3, 1.0));
-    const int k = static_cast<int>(rng.below(static_cast<unsigned>(na)));
-    const V p0 = a[static_cast<std::size_t>(k)], p1 = a[static_cast<std::size_t>((k + 1) % na)];
-    const V e = p1 - p0, out = V(e.y(), -e.x()).normalized();
-    const double scale = 1.0 + offset;
+    const EdgeOfA edge = random_edge_of_a(rng, trial);
+    const std::vector<V>& a = edge.a;
+    const int na = edge.na, k = edge.k;
+    const V p0 = edge.p0, e = edge.e, out = edge.out;
+    const double scale = edge.scale;
     const double gap = std::pow(10.0, rng.uniform(-16.0, -1.0)) * scale;
     const V tip = p0 + e * rng.uniform(0.3, 0.7) + out * gap;
     const double opening = std::pow(10.0, rng.uniform(-2.0, 0.0));
     const double tilt = rng.uniform(-1.0, 1.0) * (0.5 * M_PI - 0.5 * opening) / 3.0;
-    auto along = [&](double angle) {
-      const double c = std::cos(angle), s = std::sin(angle);
-      return V(c * out.x() - s * out.y(), s * out.x() + c * out.y());
-    };
+    auto along = [&](double angle) { return turned(out, angle); };
     std::vector<V> b = {tip, tip + 0.5 * along(tilt + 0.5 * opening), tip + 0.5 * along(tilt - 0.5 * opening)};
     if (area_of(b) < 0.0) std::reverse(b.begin(), b.end());
     const int mb = static_cast<int>(b.size());
