@@ -21,9 +21,9 @@ constexpr double kInfiniteMass = std::numeric_limits<double>::infinity();
 // Slots per block of the pair loop (step phase 4): the overlaps of a block are computed
 // before their contact forces (see there); 32 overlaps are 1.8 kB of stack.
 constexpr std::ptrdiff_t kSlotBlock = 32;
-// Particles per band of the fused phases 4-5 (see there): a band's slots, forces and
-// integrator state (~1 kB per particle) stay in the second-level cache between the pair
-// loop and the corrector.
+// Particles per band of the step's phases 3-5 (see there): a band's polygons, slots, forces
+// and integrator state (~1 kB per particle) stay in the second-level cache from the
+// placement through the pair loop to the corrector.
 constexpr std::ptrdiff_t kParticleBand = 128;
 
 // The team of the parallel region of step() (one thread in a serial run or without OpenMP).
@@ -545,15 +545,21 @@ void Simulation::rebuild_contacts() {
 
   // Adjacency (CSR): the slots of every particle in increasing slot order, so that each
   // particle sums its contact forces in one fixed order: first the slots where it is j
-  // (their i is smaller), then those where it is i.
+  // (their i is smaller), then those where it is i. And slot_start_: the slots are sorted by
+  // i, so the slots where k is i are [slot_start_[k], slot_start_[k + 1]), the last ones of
+  // k's adjacency (which gives the split).
   const std::size_t n = shapes_.size();
   adjacency_offset_.assign(n + 1, 0);
-  adjacency_split_.assign(n, 0);
+  slot_start_.assign(n + 1, 0);
   for (const Slot& s : slots_) {
     ++adjacency_offset_[static_cast<std::size_t>(s.i) + 1];
     ++adjacency_offset_[static_cast<std::size_t>(s.j) + 1];
+    ++slot_start_[static_cast<std::size_t>(s.i) + 1];
   }
-  for (std::size_t k = 0; k < n; ++k) adjacency_offset_[k + 1] += adjacency_offset_[k];
+  for (std::size_t k = 0; k < n; ++k) {
+    adjacency_offset_[k + 1] += adjacency_offset_[k];
+    slot_start_[k + 1] += slot_start_[k];
+  }
   adjacency_.resize(2 * slots_.size());
   std::vector<int> fill(adjacency_offset_.begin(), adjacency_offset_.end() - 1);
   for (std::size_t s = 0; s < slots_.size(); ++s) {
@@ -562,35 +568,23 @@ void Simulation::rebuild_contacts() {
     adjacency_[static_cast<std::size_t>(fill[i]++)] = static_cast<int>(s);
     adjacency_[static_cast<std::size_t>(fill[j]++)] = static_cast<int>(s);
   }
-  // The split: the first slot of k whose i is k.
-  for (std::size_t k = 0; k < n; ++k) {
-    int a = adjacency_offset_[k];
-    while (a < adjacency_offset_[k + 1] &&
-           slots_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])].i !=
-               static_cast<int>(k))
-      ++a;
-    adjacency_split_[k] = a;
-  }
-  // What the bands of the step need (step_phases, 4-5): where the slots of each i begin,
-  // and each particle's lowest partner (the i of its first slot, itself if it has none below).
-  slot_start_.assign(n + 1, 0);
-  for (const Slot& s : slots_) ++slot_start_[static_cast<std::size_t>(s.i) + 1];
-  for (std::size_t k = 0; k < n; ++k) slot_start_[k + 1] += slot_start_[k];
+  // What the bands of the step need besides (step_phases, 3-5): each particle's lowest
+  // partner (the i of its first slot, itself if it is i in all), and the polygons the slots
+  // of particles 0 .. k read, 0 .. placement_reach_[k] - 1 (the last slot of i has its
+  // largest j).
+  adjacency_split_.resize(n);
   lowest_partner_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const int a = adjacency_offset_[k];
-    lowest_partner_[k] = a < adjacency_split_[k]
-                             ? slots_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])].i
-                             : static_cast<int>(k);
-  }
-  // The polygons the slots of particles 0 .. k read: 0 .. placement_reach_[k] - 1 (slots are
-  // sorted by (i, j), so the last slot of i has its largest j).
   placement_reach_.resize(n);
   int reach = 0;
   for (std::size_t k = 0; k < n; ++k) {
+    adjacency_split_[k] = adjacency_offset_[k + 1] - (slot_start_[k + 1] - slot_start_[k]);
+    const int first = adjacency_offset_[k];
+    lowest_partner_[k] = first < adjacency_split_[k]
+                             ? slots_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(first)])].i
+                             : static_cast<int>(k);
     reach = std::max(reach, static_cast<int>(k) + 1);
-    const int last = slot_start_[k + 1] - 1;
-    if (last >= slot_start_[k]) reach = std::max(reach, slots_[static_cast<std::size_t>(last)].j + 1);
+    if (slot_start_[k + 1] > slot_start_[k])
+      reach = std::max(reach, slots_[static_cast<std::size_t>(slot_start_[k + 1] - 1)].j + 1);
     placement_reach_[k] = reach;
   }
 }

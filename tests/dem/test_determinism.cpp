@@ -93,7 +93,7 @@ TEST(Determinism, ThreadsAgreeWhateverTheParticleNumbering) {
   shuffled.springs.clear();  // (their pair keys would have to be renumbered: start without)
   for (std::size_t k = 0; k < n; ++k) {
     shuffled.shapes[k] = ordered.shapes[from[k]];
-    if (!ordered.fixed.empty()) shuffled.fixed[k] = ordered.fixed[from[k]];
+    shuffled.fixed[k] = ordered.fixed[from[k]];
     for (int o = 0; o < GearState::kOrder; ++o)
       for (std::size_t c = 0; c < 3; ++c)
         shuffled.particles.r(o)[3 * k + c] = ordered.particles.r(o)[3 * from[k] + c];

@@ -433,11 +433,10 @@ TEST(ConvexOverlap, AHintOnAnEdgeOfAGivesTheBitsOfTheFullClip) {
     const double opening = std::pow(10.0, rng.uniform(-3.5, 0.0));
     const double tilt = rng.uniform(-1.0, 1.0) * (0.5 * M_PI - 0.5 * opening) / 3.0;
     const double length = rng.uniform(0.2, 1.0);
-    auto along = [&](double angle) { return turned(out, angle); };
-    std::vector<V> b = {tip, tip + length * along(tilt + 0.5 * opening),
-                        tip + length * along(tilt - 0.5 * opening)};
+    std::vector<V> b = {tip, tip + length * turned(out, tilt + 0.5 * opening),
+                        tip + length * turned(out, tilt - 0.5 * opening)};
     if (rng.below(2))  // a quadrilateral: a fourth vertex behind the wedge
-      b.insert(b.begin() + 2, tip + 1.5 * length * along(tilt));
+      b.insert(b.begin() + 2, tip + 1.5 * length * turned(out, tilt));
     if (area_of(b) < 0.0) std::reverse(b.begin(), b.end());
     const int mb = static_cast<int>(b.size());
 
@@ -511,8 +510,8 @@ TEST(ConvexOverlap, HintSeparationIsTheGapBeyondTheEdgeAndTheHintHoldsBeyondItsM
     const V tip = p0 + e * rng.uniform(0.3, 0.7) + out * gap;
     const double opening = std::pow(10.0, rng.uniform(-2.0, 0.0));
     const double tilt = rng.uniform(-1.0, 1.0) * (0.5 * M_PI - 0.5 * opening) / 3.0;
-    auto along = [&](double angle) { return turned(out, angle); };
-    std::vector<V> b = {tip, tip + 0.5 * along(tilt + 0.5 * opening), tip + 0.5 * along(tilt - 0.5 * opening)};
+    std::vector<V> b = {tip, tip + 0.5 * turned(out, tilt + 0.5 * opening),
+                        tip + 0.5 * turned(out, tilt - 0.5 * opening)};
     if (area_of(b) < 0.0) std::reverse(b.begin(), b.end());
     const int mb = static_cast<int>(b.size());
     const int hint = kSeparatingEdgeOfA + k;
