@@ -115,18 +115,24 @@ Eigen::Vector2d ConvexOverlap::normal() const {
 namespace {
 
 // The box, vertex average and magnitude: the part of the bounds that moves with the polygon.
+//
+// x and y together, as one two-lane packet (Eigen's Array2d: SSE2 on x86-64, NEON on ARM).
+// Each lane does what the scalar loop did, lo = std::min(lo, x), hi = std::max(hi, x), s += x:
+// Eigen's packet min and max order their operands as std::min and std::max do, so the ties
+// (+0 against -0) and the sums come out with the same bits; the packed loop takes half the
+// instructions of the scalar one, per particle and step.
 PolygonBounds box_and_average(const Eigen::Vector2d* v, int n) {
-  PolygonBounds r;
-  r.lo_x = r.hi_x = v[0].x();
-  r.lo_y = r.hi_y = v[0].y();
-  double sx = 0.0, sy = 0.0;
+  Eigen::Array2d lo = v[0].array(), hi = lo, sum = Eigen::Array2d::Zero();
   for (int k = 0; k < n; ++k) {
-    const double x = v[k].x(), y = v[k].y();
-    r.lo_x = std::min(r.lo_x, x), r.hi_x = std::max(r.hi_x, x);
-    r.lo_y = std::min(r.lo_y, y), r.hi_y = std::max(r.hi_y, y);
-    sx += x, sy += y;
+    const Eigen::Array2d p = v[k].array();
+    lo = lo.min(p);
+    hi = hi.max(p);
+    sum += p;
   }
-  r.cx = sx / n, r.cy = sy / n;
+  const Eigen::Array2d average = sum / static_cast<double>(n);
+  PolygonBounds r;
+  r.lo_x = lo.x(), r.lo_y = lo.y(), r.hi_x = hi.x(), r.hi_y = hi.y();
+  r.cx = average.x(), r.cy = average.y();
   r.magnitude = std::max({std::abs(r.lo_x), std::abs(r.hi_x), std::abs(r.lo_y), std::abs(r.hi_y)});
   return r;
 }
@@ -245,7 +251,7 @@ struct AreaMoments {
       my += c * (uy + vy);
     }
   }
-  Eigen::Vector2d centroid() const {
+  [[gnu::always_inline]] Eigen::Vector2d centroid() const {
     return Eigen::Vector2d(x0 + mx / (3.0 * twice), y0 + my / (3.0 * twice));
   }
 };
@@ -498,10 +504,13 @@ template <bool kTrusted>
   // (P's edges 0 .. n_chain_a lie on a, the others on b.)
   const Rounding rounding(ba, bb);
   // (Flags combined without branches: which edge is long differs from contact to contact.)
+  // (P's vertex 0 repeated after its last, so that edge k ends at k + 1 without a wrap: n
+  // is at most na + nb = kMaxOverlapVertices, within the arrays.)
+  px[n] = px[0];
+  py[n] = py[0];
   bool ambiguous = false, long_on_a = false, long_on_b = false;
   for (int k = 0; k < n; ++k) {
-    const int kn = next_index(k, n);
-    const double len = std::max(std::abs(px[kn] - px[k]), std::abs(py[kn] - py[k]));
+    const double len = std::max(std::abs(px[k + 1] - px[k]), std::abs(py[k + 1] - py[k]));
     ambiguous |= (len > 0.25 * rounding.noise) & (len <= 4.0 * rounding.noise);
     const bool is_long = len > rounding.noise, on_a = k <= n_chain_a;
     long_on_a |= is_long & on_a;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <numeric>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "common/atomic_file.hpp"
@@ -34,14 +35,31 @@ Simulation falling_assembly(std::uint64_t seed) {
   return sim;
 }
 
+// Whether two serialized states are the same bytes; if not, the message says where they
+// part (a state is megabytes of binary: gtest's EXPECT_EQ would print both whole).
+::testing::AssertionResult same_bytes(const std::string& a, const std::string& b) {
+  if (a == b) return ::testing::AssertionSuccess();
+  const auto first = std::mismatch(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(std::min(a.size(), b.size())),
+                                   b.begin());
+  return ::testing::AssertionFailure()
+         << "the serialized states differ: " << a.size() << " and " << b.size()
+         << " bytes, the first difference at byte " << (first.first - a.begin());
+}
+
 void expect_identical(const Simulation& a, const Simulation& b) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(a.time(), b.time());
-  EXPECT_EQ(serialize_state(a.state()), serialize_state(b.state()));
+  EXPECT_TRUE(same_bytes(serialize_state(a.state()), serialize_state(b.state())));
+  // The first particle whose pose differs, named (not every one of them).
   for (int k = 0; k < a.size(); ++k) {
-    EXPECT_EQ(a.position(k).x(), b.position(k).x());
-    EXPECT_EQ(a.position(k).y(), b.position(k).y());
-    EXPECT_EQ(a.angle(k), b.angle(k));
+    if (a.position(k) == b.position(k) && a.angle(k) == b.angle(k)) continue;
+    std::ostringstream what;
+    what.precision(17);
+    what << "particle " << k << " of " << a.size() << " differs first: x (" << a.position(k).x() << ", "
+         << a.position(k).y() << ") against (" << b.position(k).x() << ", " << b.position(k).y() << "), phi "
+         << a.angle(k) << " against " << b.angle(k);
+    ADD_FAILURE() << what.str();
+    break;
   }
 }
 
@@ -196,7 +214,7 @@ TEST(StateFile, RoundTripIsExactAndCorruptionIsDetected) {
   Simulation s = falling_assembly(2);
   s.advance(2000);
   const std::string bytes = serialize_state(s.state());
-  EXPECT_EQ(serialize_state(deserialize_state(bytes, "mem")), bytes);
+  EXPECT_TRUE(same_bytes(serialize_state(deserialize_state(bytes, "mem")), bytes));
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x01;
   try {

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <cfloat>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -899,4 +901,46 @@ TEST(ConvexOverlap, ACertificateVouchesOnlyForWhatTheFullCheckFinds) {
   EXPECT_GT(used, 19 * made) << "evaluations within the certificate (20 per certificate)";
   EXPECT_GT(used_near_bound, 7 * made);
   EXPECT_GT(refused_beyond, 3 * made);
+}
+
+// The bounds are computed with x and y in one two-lane packet (convex_overlap.cpp,
+// box_and_average); they must be the bits of the plain scalar definition: the box by
+// std::min and std::max over the vertices in order, the vertex average as the sum in order
+// over n, the magnitude as the largest |coordinate| of the box. Also where only the sign of a
+// zero tells the vertices apart (which of +0 and -0 a tie keeps is decided by the order of
+// the comparison) and for polygons far from the origin.
+TEST(PolygonBounds, ThePackedBoundsAreTheBitsOfTheScalarDefinition) {
+  const auto bits = [](double x) {
+    std::uint64_t u;
+    std::memcpy(&u, &x, sizeof u);
+    return u;
+  };
+  Random rng(2024);
+  for (int trial = 0; trial < 4000; ++trial) {
+    const int n = 3 + trial % (kMaxPolygonVertices - 2);
+    const V centre = trial % 3 == 0 ? V(rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)) : V(0.0, 0.0);
+    std::vector<V> p = random_convex_polygon(rng, n, centre, rng.uniform(0.01, 1.0), rng.uniform(0.01, 1.0));
+    if (trial % 4 == 1) {  // zeros of both signs among the coordinates
+      for (int k = 0; k < n; ++k) {
+        if (rng.uniform() < 0.5) p[static_cast<std::size_t>(k)].x() = rng.uniform() < 0.5 ? 0.0 : -0.0;
+        if (rng.uniform() < 0.5) p[static_cast<std::size_t>(k)].y() = rng.uniform() < 0.5 ? 0.0 : -0.0;
+      }
+    }
+    double lo_x = p[0].x(), hi_x = p[0].x(), lo_y = p[0].y(), hi_y = p[0].y(), sx = 0.0, sy = 0.0;
+    for (const V& v : p) {
+      lo_x = std::min(lo_x, v.x()), hi_x = std::max(hi_x, v.x());
+      lo_y = std::min(lo_y, v.y()), hi_y = std::max(hi_y, v.y());
+      sx += v.x(), sy += v.y();
+    }
+    const double magnitude = std::max({std::abs(lo_x), std::abs(hi_x), std::abs(lo_y), std::abs(hi_y)});
+    for (const PolygonBounds& b : {polygon_bounds(p.data(), n), rigid_polygon_bounds(p.data(), n, 1.0)}) {
+      EXPECT_EQ(bits(b.lo_x), bits(lo_x)) << "trial " << trial;
+      EXPECT_EQ(bits(b.hi_x), bits(hi_x)) << "trial " << trial;
+      EXPECT_EQ(bits(b.lo_y), bits(lo_y)) << "trial " << trial;
+      EXPECT_EQ(bits(b.hi_y), bits(hi_y)) << "trial " << trial;
+      EXPECT_EQ(bits(b.cx), bits(sx / n)) << "trial " << trial;
+      EXPECT_EQ(bits(b.cy), bits(sy / n)) << "trial " << trial;
+      EXPECT_EQ(bits(b.magnitude), bits(magnitude)) << "trial " << trial;
+    }
+  }
 }
