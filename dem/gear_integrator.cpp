@@ -39,21 +39,23 @@ void GearState::rescale(double dt_new) {
   dt_ = dt_new;
 }
 
-void GearState::predict(std::size_t begin, std::size_t end) {
-  double* r0 = r_[0].data();
-  double* r1 = r_[1].data();
-  double* r2 = r_[2].data();
-  double* r3 = r_[3].data();
-  double* r4 = r_[4].data();
-  const double* r5 = r_[5].data();
-  // The Taylor expansion to fifth order in scaled form: the Pascal triangle
-  //   r0 += r1 + r2 + r3 + r4 + r5
-  //   r1 += 2 r2 + 3 r3 + 4 r4 + 5 r5
-  //   r2 += 3 r3 + 6 r4 + 10 r5
-  //   r3 += 4 r4 + 10 r5
-  //   r4 += 5 r5
-  // written out (rather than as the nested-addition loop) so each line is one pass with a
-  // fixed evaluation order: results do not depend on how the range is split over threads.
+namespace {
+
+// The Taylor expansion to fifth order in scaled form: the Pascal triangle
+//   r0 += r1 + r2 + r3 + r4 + r5
+//   r1 += 2 r2 + 3 r3 + 4 r4 + 5 r5
+//   r2 += 3 r3 + 6 r4 + 10 r5
+//   r3 += 4 r4 + 10 r5
+//   r4 += 5 r5
+// written out (rather than as the nested-addition loop) so each line is one pass with a
+// fixed evaluation order: results do not depend on how the range is split over threads.
+// (A function of its own with the six arrays __restrict: they are distinct vectors, and so
+// told the compiler runs the loop in packets of two dofs, each lane with the scalar
+// arithmetic, bit for bit. Inside the member function, with the pointers taken from r_, GCC
+// kept the loop scalar whatever the qualifiers.)
+void predict_range(double* __restrict r0, double* __restrict r1, double* __restrict r2,
+                   double* __restrict r3, double* __restrict r4, const double* __restrict r5,
+                   std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
     r0[i] += r1[i] + r2[i] + r3[i] + r4[i] + r5[i];
     r1[i] += 2.0 * r2[i] + 3.0 * r3[i] + 4.0 * r4[i] + 5.0 * r5[i];
@@ -61,6 +63,13 @@ void GearState::predict(std::size_t begin, std::size_t end) {
     r3[i] += 4.0 * r4[i] + 10.0 * r5[i];
     r4[i] += 5.0 * r5[i];
   }
+}
+
+}  // namespace
+
+void GearState::predict(std::size_t begin, std::size_t end) {
+  predict_range(r_[0].data(), r_[1].data(), r_[2].data(), r_[3].data(), r_[4].data(), r_[5].data(),
+                begin, end);
 }
 
 void GearState::prescribe(std::size_t i, double x, double v) {

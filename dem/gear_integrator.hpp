@@ -85,11 +85,30 @@ class GearState {
     r_[5][i] += GearCoefficients::c5 * delta;
   }
 
+  /// The corrector of the dofs i and i + 1 together (a particle's x and y): bit for bit
+  /// correct(i, a0) and correct(i + 1, a1), written pairwise so that the compiler can do the
+  /// two as one packet of two lanes (the two dofs are adjacent in every array).
+  void correct_pair(std::size_t i, double a0, double a1) {
+    const double half_dt2 = 0.5 * dt_ * dt_;
+    const double delta0 = half_dt2 * a0 - r_[2][i], delta1 = half_dt2 * a1 - r_[2][i + 1];
+    correct_pair_by(r_[0].data() + i, GearCoefficients::c0, delta0, delta1);
+    correct_pair_by(r_[1].data() + i, GearCoefficients::c1, delta0, delta1);
+    correct_pair_by(r_[2].data() + i, GearCoefficients::c2, delta0, delta1);
+    correct_pair_by(r_[3].data() + i, GearCoefficients::c3, delta0, delta1);
+    correct_pair_by(r_[4].data() + i, GearCoefficients::c4, delta0, delta1);
+    correct_pair_by(r_[5].data() + i, GearCoefficients::c5, delta0, delta1);
+  }
+
   /// Prescribes the motion of one dof (a displacement-controlled wall): position x and
   /// constant velocity v, higher derivatives zero. Used instead of correct().
   void prescribe(std::size_t i, double x, double v);
 
  private:
+  static void correct_pair_by(double* r, double c, double delta0, double delta1) {
+    r[0] += c * delta0;
+    r[1] += c * delta1;
+  }
+
   double dt_ = 0.0;
   std::array<std::vector<double>, kOrder> r_;
 };

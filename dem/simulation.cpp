@@ -863,8 +863,7 @@ void Simulation::step_phases(StepFlags& flags) {
       // A support: predicted pose = current pose (all rates are zero); nothing to correct.
       return;
     }
-    particles_.correct(3 * k, f.x() / mass_[k]);
-    particles_.correct(3 * k + 1, f.y() / mass_[k]);
+    particles_.correct_pair(3 * k, f.x() / mass_[k], f.y() / mass_[k]);
     particles_.correct(3 * k + 2, torque / inertia_[k]);
     const double vx = particles_.velocity(3 * k), vy = particles_.velocity(3 * k + 1);
     if (!(f.allFinite() && std::isfinite(torque)) || !(vx * vx + vy * vy <= vmax * vmax))

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <array>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include "dem/gear_integrator.hpp"
@@ -83,6 +85,49 @@ TEST(GearIntegrator, PredictorOnARangeEqualsPredictorOnAll) {
   b.predict(0, 3);
   b.predict(3, 7);
   for (int k = 0; k < 6; ++k) EXPECT_EQ(a.r(k), b.r(k));
+}
+
+// The predictor runs in packets of two dofs and the simulation corrects a particle's x and y
+// as one pair (gear_integrator.cpp, correct_pair): both must give the bits of the scalar
+// formulas, dof by dof, for any values (odd counts, so that a scalar tail is left too).
+TEST(GearIntegrator, PacketPredictorAndPairCorrectorGiveTheBitsOfTheScalarFormulas) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr std::size_t n = 9;
+  GearState packed(n, 0.013), scalar(n, 0.013);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<double, GearState::kOrder> d;
+    for (double& x : d) x = u(rng) * std::pow(10.0, 3.0 * u(rng));
+    packed.set_derivatives(i, d);
+    scalar.set_derivatives(i, d);
+  }
+  // The predictor: the Pascal triangle as written in gear_integrator.cpp, one dof at a time.
+  std::array<std::vector<double>, GearState::kOrder> r;
+  for (int k = 0; k < GearState::kOrder; ++k) r[static_cast<std::size_t>(k)] = scalar.r(k);
+  for (std::size_t i = 0; i < n; ++i) {
+    r[0][i] += r[1][i] + r[2][i] + r[3][i] + r[4][i] + r[5][i];
+    r[1][i] += 2.0 * r[2][i] + 3.0 * r[3][i] + 4.0 * r[4][i] + 5.0 * r[5][i];
+    r[2][i] += 3.0 * r[3][i] + 6.0 * r[4][i] + 10.0 * r[5][i];
+    r[3][i] += 4.0 * r[4][i] + 10.0 * r[5][i];
+    r[4][i] += 5.0 * r[5][i];
+  }
+  packed.predict();
+  scalar.predict(0, 1);  // a range of one: no packet
+  for (std::size_t i = 1; i < n; ++i) scalar.predict(i, i + 1);
+  for (int k = 0; k < GearState::kOrder; ++k) {
+    EXPECT_EQ(packed.r(k), r[static_cast<std::size_t>(k)]) << "derivative " << k;
+    EXPECT_EQ(scalar.r(k), r[static_cast<std::size_t>(k)]) << "derivative " << k;
+  }
+  // The corrector: pairs (0, 1), (3, 4), (6, 7) against one dof at a time.
+  for (std::size_t i = 0; i < n; i += 3) {
+    const double a0 = u(rng) * 1e3, a1 = u(rng) * 1e-3, a2 = u(rng);
+    packed.correct_pair(i, a0, a1);
+    packed.correct(i + 2, a2);
+    scalar.correct(i, a0);
+    scalar.correct(i + 1, a1);
+    scalar.correct(i + 2, a2);
+  }
+  for (int k = 0; k < GearState::kOrder; ++k) EXPECT_EQ(packed.r(k), scalar.r(k)) << "derivative " << k;
 }
 
 TEST(GearIntegrator, RescalingKeepsThePhysicalDerivatives) {
