@@ -572,14 +572,12 @@ void Simulation::rebuild_contacts() {
   // partner (the i of its first slot, itself if it is i in all), and the polygons the slots
   // of particles 0 .. k read, 0 .. placement_reach_[k] - 1 (the last slot of i has its
   // largest j).
-  adjacency_split_.resize(n);
   lowest_partner_.resize(n);
   placement_reach_.resize(n);
   int reach = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    adjacency_split_[k] = adjacency_offset_[k + 1] - (slot_start_[k + 1] - slot_start_[k]);
     const int first = adjacency_offset_[k];
-    lowest_partner_[k] = first < adjacency_split_[k]
+    lowest_partner_[k] = first < adjacency_split(k)
                              ? slots_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(first)])].i
                              : static_cast<int>(k);
     reach = std::max(reach, static_cast<int>(k) + 1);
@@ -817,7 +815,7 @@ void Simulation::step_phases(StepFlags& flags) {
     // loops: the number of k's slots in either role changes from particle to particle, and
     // each loop's exit is a branch the predictor misses in a large packing. (f + (-1) F is
     // f - F to the bit: the sign flip is exact.)
-    const int split = adjacency_split_[k];
+    const int split = adjacency_split(k);
     for (int a = adjacency_offset_[k]; a < adjacency_offset_[k + 1]; ++a) {
       const SlotForce& sf = slot_force_[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(a)])];
       const int as_i = a >= split;  // 1 where k is i, 0 where k is j

@@ -336,12 +336,15 @@ class Simulation {
   std::int64_t certified_evaluations_ = 0;
   std::int64_t certified_separations_ = 0;
   // CSR: the slots of particle k in increasing slot order, adjacency_[offset[k] ..
-  // split[k]) those where k is j, then [split[k] .. offset[k+1]) those where k is i (the
-  // slots are sorted by i, so every (i < k, k) slot comes before every (k, j) slot).
+  // split(k)) those where k is j, then [split(k) .. offset[k+1]) those where k is i (the
+  // slots are sorted by i, so every (i < k, k) slot comes before every (k, j) slot, and the
+  // last slot_start_[k + 1] - slot_start_[k] of k's slots are those where k is i).
   std::vector<int> adjacency_offset_;
-  std::vector<int> adjacency_split_;
   std::vector<int> adjacency_;
   std::vector<int> slot_start_;      // n + 1: the first slot whose i is >= k
+  int adjacency_split(std::size_t k) const {
+    return adjacency_offset_[k + 1] - (slot_start_[k + 1] - slot_start_[k]);
+  }
   std::vector<int> lowest_partner_;  // the smallest i of k's slots (k if it is i in all)
   std::vector<int> placement_reach_;  // prefix max of (k + 1, the largest j of k's slots + 1)
   std::vector<std::array<double, 4>> particle_wall_reaction_;  // meaningful where near_wall_

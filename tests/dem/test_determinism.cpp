@@ -16,9 +16,11 @@
 #include "dem/sample_preparation.hpp"
 #include "dem/state_file.hpp"
 #include "dem/vtk_output.hpp"
+#include "dem_test_support.hpp"
 
 using namespace soilprobe;
 using namespace soilprobe::dem;
+using soilprobe::dem::test::same_bytes;
 namespace fs = std::filesystem;
 
 namespace {
@@ -33,17 +35,6 @@ Simulation falling_assembly(std::uint64_t seed) {
   sim.set_axis_control(Axis::X, AxisControl::constant_stress(16e3));
   sim.set_axis_control(Axis::Y, AxisControl::cyclic(16e3, 5e3, 50 * p.t_s(), 0.0, 0.0));
   return sim;
-}
-
-// Whether two serialized states are the same bytes; if not, the message says where they
-// part (a state is megabytes of binary: gtest's EXPECT_EQ would print both whole).
-::testing::AssertionResult same_bytes(const std::string& a, const std::string& b) {
-  if (a == b) return ::testing::AssertionSuccess();
-  const auto first = std::mismatch(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(std::min(a.size(), b.size())),
-                                   b.begin());
-  return ::testing::AssertionFailure()
-         << "the serialized states differ: " << a.size() << " and " << b.size()
-         << " bytes, the first difference at byte " << (first.first - a.begin());
 }
 
 void expect_identical(const Simulation& a, const Simulation& b) {

@@ -23,8 +23,10 @@
 #include "dem/stair_test.hpp"
 #include "dem/yield_probe.hpp"
 #include "packing_fixture.hpp"
+#include "tests/dem/dem_test_support.hpp"
 
 using namespace soilprobe::dem;
+using soilprobe::dem::test::same_bytes;
 namespace fs = std::filesystem;
 namespace loading = soilprobe::loading;
 
@@ -232,11 +234,11 @@ TEST(RunCheckpoint, AnApproachKilledInEitherLegResumesToTheBitsOfAnUninterrupted
   ASSERT_GE(leg_of_save.size(), 2u);
   ASSERT_EQ(leg_of_save.front(), 0);  // saved in the isotropic leg ...
   ASSERT_EQ(leg_of_save.back(), 1);   // ... and in the shear leg
-  EXPECT_EQ(whole_bits, serialize_state([&] {  // a checkpoint changes nothing of the run
-              Simulation plain = start;
-              bring_to_stress(plain, target, settings);
-              return plain.state();
-            }()));
+  EXPECT_TRUE(same_bytes(whole_bits, serialize_state([&] {  // a checkpoint changes nothing of the run
+                Simulation plain = start;
+                bring_to_stress(plain, target, settings);
+                return plain.state();
+              }())));
 
   for (const int n : {1, static_cast<int>(leg_of_save.size())}) {
     const fs::path stem = dir / ("killed_" + std::to_string(n));
@@ -247,7 +249,7 @@ TEST(RunCheckpoint, AnApproachKilledInEitherLegResumesToTheBitsOfAnUninterrupted
     RunCheckpoint cp(stem, "inputs-1", 0.0);
     const LoadingRecord rec = bring_to_stress(again, target, settings, {}, &cp);
     EXPECT_EQ(cp.saves(), static_cast<int>(leg_of_save.size()) - n) << n;
-    EXPECT_EQ(serialize_state(again.state()), whole_bits) << "killed after save " << n;
+    EXPECT_TRUE(same_bytes(serialize_state(again.state()), whole_bits)) << "killed after save " << n;
     EXPECT_EQ(rec.ramp_steps, whole_rec.ramp_steps) << n;
     EXPECT_EQ(rec.relax_steps, whole_rec.relax_steps) << n;
   }
@@ -272,7 +274,7 @@ TEST(RunCheckpoint, ASamplePreparationKilledInAnyStageResumesToTheBitsOfAnUninte
   };
   const PreparedSample whole = prepare_sample(params, o, {}, &counting);
   const std::string whole_bits = serialize_state(whole.simulation.state());
-  EXPECT_EQ(serialize_state(prepare_sample(params, o).simulation.state()), whole_bits);
+  EXPECT_TRUE(same_bytes(serialize_state(prepare_sample(params, o).simulation.state()), whole_bits));
   ASSERT_EQ(whole.history.size(), 2u);
 
   // Kill it at the first save of every stage that saved (the relaxations under gravity and
@@ -296,7 +298,7 @@ TEST(RunCheckpoint, ASamplePreparationKilledInAnyStageResumesToTheBitsOfAnUninte
     RunCheckpoint cp(stem, "inputs-1", 0.0);
     const PreparedSample again = prepare_sample(params, o, {}, &cp);
     EXPECT_EQ(cp.saves(), static_cast<int>(stage_of_save.size()) - n) << n;
-    EXPECT_EQ(serialize_state(again.simulation.state()), whole_bits) << "killed at save " << n;
+    EXPECT_TRUE(same_bytes(serialize_state(again.simulation.state()), whole_bits)) << "killed at save " << n;
     EXPECT_EQ(again.void_ratio_after_consolidation, whole.void_ratio_after_consolidation) << n;
     ASSERT_EQ(again.history.size(), whole.history.size()) << n;
     EXPECT_EQ(again.history.back().void_ratio, whole.history.back().void_ratio) << n;
