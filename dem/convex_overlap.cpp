@@ -357,16 +357,36 @@ struct AreaMoments {
   return std::abs(q.x() - p.x()) + std::abs(q.y() - p.y());
 }
 
+// What the full check of a topology found (overlap_from_topology), for its certificate: the
+// margins by which each comparison passed, and the sizes the bound needs.
+struct CheckMargins {
+  double slack;    // least |F| of a comparison with 0: the crossing signs, the containment
+  double margin;   // least collinearity margin F0 - F1 of the four crossing edges
+  double edge_l1;  // largest |e|_1 of the four crossing edges
+  // A crossing C1 or C2 of P: a's edge across b's line at distances d0 < 0 <= d1 (or the
+  // reverse) of a's edge ends.
+  struct Crossing {
+    double span;    // |d1 - d0|
+    double edge;    // |e|_1 of a's edge
+    double line;    // |e|_1 of b's edge (the line of the d's)
+    double reach;   // the larger |r|_1 of the two d's (a's vertex less the line's first)
+  } crossing[2];
+  // P: its n vertices (px, py), C1 at 0 and C2 at c2, the others vertices of a or b.
+  const double *px, *py;
+  int n, c2;
+};
+
 // The certificate of a topology that passed the full check (TopologyCertificate): the
-// relative motion up to which every comparison the trusted check skips keeps its outcome.
+// relative motion up to which every comparison of the full check keeps its outcome, so that
+// the trusted evaluation may skip them all.
 //
-// Each skipped comparison is of an orientation value F = e x r, e = q1 - q0 an edge of one
-// polygon and r = p - q0 for a vertex p of the other, with 0 (the crossing signs and the
-// chain containment; `slack` is the least |F| found, on the right side) or with a threshold
-// (the collinearity margins: G = F0 - F1, two values of the same edge, against
-// T = 2^8 ulps(M) |e|_1; `margin` is the lesser G, `edge_l1` the larger |e|_1). With a's
-// translation taken out (F is translation invariant), a motion moves a's vertices by da and
-// b's by db, da + db <= D; then |Δe| <= 2D, |Δr| <= D and
+// (1) The orientation comparisons. Each is of a value F = e x r, e = q1 - q0 an edge of one
+// polygon and r = p - q0 for a vertex p of the other, with 0 (the crossing signs of both
+// polygons' crossing edges and the chain containment; `slack` is the least |F| found, on the
+// right side) or with a threshold (the collinearity margins: G = F0 - F1, two values of the
+// same edge, against T = 2^8 ulps(M) |e|_1; `margin` is the least G, `edge_l1` the largest
+// |e|_1). With a's translation taken out (F is translation invariant), a motion moves a's
+// vertices by da and b's by db, da + db <= D; then |Δe| <= 2D, |Δr| <= D and
 //     |ΔF| <= |Δe| |r| + |e| |Δr| + |Δe| |Δr| <= D (L + 2 Rr + 2 D),
 // where L >= |e| (an edge is no longer than the diameter 2R of its polygon's vertex circle)
 // and Rr >= |r| (p and q0 lie within R_a and R_b of the two vertex averages). One computed F
@@ -374,30 +394,84 @@ struct AreaMoments {
 // difference; u the unit roundoff), here eps with every length grown by the largest motion
 // allowed (`cap`). So a comparison with 0 keeps its outcome while D S < slack - 2 eps,
 // S = L + 2 Rr + 8 cap, and a margin while 2 D S < G (1 - 2u) - 4 eps - T_max, T_max the
-// threshold at twice today's magnitude M (the certificate ends when M doubles). The motion
-// the caller measures is that of the exact rigid placement; the placed (rounded) vertices
-// differ from it by up to ~16u (|x| + 2R) each, at either time, so that much is taken off.
-// Every bound is rounded outwards by factors far above the rounding of its own arithmetic.
-void certify(const PolygonBounds& ba, const PolygonBounds& bb, double slack, double margin,
-             double edge_l1, TopologyCertificate* certificate) {
+// threshold at twice today's magnitude M (the certificate ends when M doubles).
+//
+// (2) The edge lengths of P: every edge max(|Δx|, |Δy|) longer than 4 noise, so that none is
+// ambiguous and both runs have a long edge. (The area and contact line tests are kept in the
+// trusted evaluation: a few instructions, and the area of a slight overlap changes fast.) A
+// chain vertex of P moves by at most D. A crossing C = a0 + s (a1 - a0), s = -d0 / (d1 - d0),
+// d0 < 0 <= d1 (or the reverse) the F values of a's edge ends against b's line, moves faster:
+// with the span g = d1 - d0 and the d's changed by at most ΔF each, |Δs| <= ΔF / g' (g' the
+// span after), and for these F (b's edge e_b, r from its first vertex to a's vertex)
+// ΔF <= D (2 |r| + |e_b| + 4 cap) = D S_d, with |r| and |e_b| of this crossing. So the exact
+// crossing moves by at most (3 + |e_a| S_d / g') D relative to a's translation (a's vertex and
+// the rotation of its edge add D and 2D). The computed crossing differs from the exact one by
+// at most |e_a| (eps / g~ + 3u) + 16u (|e_a| + 2M) at either time (the d's rounding through
+// the ratio, the ratio's and the interpolation's own). D <= g / (16 S_d) keeps every span in
+// these formulas above 7/8 g - 6 eps. So a vertex of P moves by at most lever D + kappa
+// (chain vertices: lever 1, kappa 0), an edge's max(|Δx|, |Δy|) by at most the sum over its
+// two ends (plus its own rounding, u of itself at either time), and it must stay above
+// 4 noise_max, the noise at twice the magnitude and the largest box overlap.
+// The motion the caller measures is that of the exact rigid placement; the placed (rounded)
+// vertices differ from it by up to ~16u (|x| + 2R) each, at either time, so that much is taken
+// off. Every bound is rounded outwards by factors far above the rounding of its own arithmetic.
+void certify(const PolygonBounds& ba, const PolygonBounds& bb, const CheckMargins& m,
+             TopologyCertificate* certificate) {
   constexpr double u = 0.5 * DBL_EPSILON;
   const double magnitude = std::max(ba.magnitude, bb.magnitude);
-  const double ra = ba.r * (1.0 + 0x1p-30) + 64.0 * u * (magnitude + ba.r);
-  const double rb = bb.r * (1.0 + 0x1p-30) + 64.0 * u * (magnitude + bb.r);
-  const double cap = 0x1p-10 * std::min(ra, rb);
+  const double ra = ba.r * (1.0 + 0x1p-30) + 64.0 * u * (2.0 * magnitude + ba.r);
+  const double rb = bb.r * (1.0 + 0x1p-30) + 64.0 * u * (2.0 * magnitude + bb.r);
+  const double r_min = std::min(ra, rb);
+  const double cap = 0x1p-10 * r_min;
   const double length = 2.0 * std::max(ra, rb);
   const double reach = (ra + rb + std::abs(ba.cx - bb.cx) + std::abs(ba.cy - bb.cy)) * (1.0 + 0x1p-30);
   const double sensitivity = length + 2.0 * reach + 8.0 * cap;
   const double eps = 8.0 * u * (length + 4.0 * cap) * (reach + 4.0 * cap);
-  const double threshold = 1024.0 * u * magnitude * (edge_l1 + 4.0 * cap) * (1.0 + 8.0 * u);
-  const double by_sign = (slack - 2.0 * eps) / sensitivity;
-  const double by_margin = (margin * (1.0 - 2.0 * u) - 4.0 * eps - threshold * (1.0 + 2.0 * u)) /
+  // (1)
+  const double threshold = 1024.0 * u * magnitude * (m.edge_l1 + 4.0 * cap) * (1.0 + 8.0 * u);
+  const double by_sign = (m.slack - 2.0 * eps) / sensitivity;
+  const double by_margin = (m.margin * (1.0 - 2.0 * u) - 4.0 * eps - threshold * (1.0 + 2.0 * u)) /
                            (2.0 * sensitivity);
+  // (2)
+  // Each vertex of P moves by at most lever D + kappa: a chain vertex by D (lever 1, kappa 0),
+  // a crossing as (2) says.
+  double lever[2], kappa[2];
+  double by_span = cap;
+  bool crossings_bounded = true;
+  for (int c = 0; c < 2; ++c) {
+    const CheckMargins::Crossing& x = m.crossing[c];
+    const double d_sensitivity = (2.0 * x.reach + x.line + 4.0 * cap) * (1.0 + 0x1p-20);
+    by_span = std::min(by_span, x.span / (16.0 * d_sensitivity));
+    const double span = (0.875 * x.span - 6.0 * eps) * (1.0 - 0x1p-20);
+    const double edge = x.edge + 2.0 * cap;
+    lever[c] = (3.0 + edge * d_sensitivity / span) * (1.0 + 0x1p-20);
+    kappa[c] = 2.0 * (edge * (eps / span + 3.0 * u) + 16.0 * u * (edge + 2.0 * magnitude)) *
+               (1.0 + 0x1p-20);
+    crossings_bounded = crossings_bounded && span > 0.0 && std::isfinite(lever[c]) &&
+                        std::isfinite(kappa[c]);  // (false also for NaN)
+  }
+  // Every edge of P stays longer than 4 noise: the noise at twice the magnitude and the
+  // largest box overlap (Rounding).
+  const double size_max = 2.0 * r_min * (1.0 + 0x1p-20) + 256.0 * u * magnitude;
+  const double noise_max = 16.0 * u * std::max(2.0 * magnitude, size_max) * (1.0 + 0x1p-20);
+  double by_shape = cap;
+  for (int k = 0; k < m.n; ++k) {
+    const int k1 = k + 1 == m.n ? 0 : k + 1;
+    const double len = std::max(std::abs(m.px[k1] - m.px[k]), std::abs(m.py[k1] - m.py[k]));
+    const int ck = k == 0 ? 0 : (k == m.c2 ? 1 : -1), ck1 = k1 == 0 ? 0 : (k1 == m.c2 ? 1 : -1);
+    const double l = (ck < 0 ? 1.0 : lever[ck]) + (ck1 < 0 ? 1.0 : lever[ck1]);
+    const double free = len * (1.0 - 4.0 * u) - 4.0 * noise_max * (1.0 + 4.0 * u) -
+                        (ck < 0 ? 0.0 : kappa[ck]) - (ck1 < 0 ? 0.0 : kappa[ck1]);
+    by_shape = free > 0.0 ? std::min(by_shape, free / l) : -1.0;  // (NaN: none)
+    if (!(by_shape > 0.0)) break;
+  }
   const double placement = 512.0 * u * (2.0 * magnitude + ra + rb);
+  const bool all_positive = by_sign > 0.0 && by_margin > 0.0 && by_span > 0.0 && crossings_bounded &&
+                            by_shape > 0.0;  // (false also for NaN)
   certificate->allowed_motion =
-      by_sign > 0.0 && by_margin > 0.0  // (false also for NaN)
-          ? std::min({cap, by_sign, by_margin}) * (1.0 - 0x1p-20) - placement  // < 0: none
-          : -1.0;
+      all_positive ? std::min({cap, by_sign, by_margin, by_span, by_shape}) * (1.0 - 0x1p-20) -
+                         placement  // < 0: none
+                   : -1.0;
   certificate->magnitude = magnitude;
   certificate->renewed = true;
 }
@@ -446,11 +520,17 @@ template <bool kTrusted>
                                                          ConvexOverlap* out,
                                                          TopologyCertificate* certificate) {
   const int i1 = t.a_in, k1 = t.b_in, i2 = t.a_out, k2 = t.b_out;
-  if (i1 < 0 || i1 >= na || i2 < 0 || i2 >= na || k1 < 0 || k1 >= nb || k2 < 0 || k2 >= nb)
-    return false;
+  // (A certificate is made only by this check of the same topology and polygons, so the
+  // trusted evaluation knows the indices to be valid.)
+  if constexpr (!kTrusted) {
+    if (i1 < 0 || i1 >= na || i2 < 0 || i2 >= na || k1 < 0 || k1 >= nb || k2 < 0 || k2 >= nb)
+      return false;
+  }
   const int n_chain_a = i2 - i1 + (i2 < i1 ? na : 0);  // vertices i1 + 1 .. i2 of a
   const int n_chain_b = k1 - k2 + (k1 < k2 ? nb : 0);  // vertices k2 + 1 .. k1 of b
-  if (n_chain_a + n_chain_b == 0) return false;        // two lines cross once: no area
+  if constexpr (!kTrusted) {
+    if (n_chain_a + n_chain_b == 0) return false;  // two lines cross once: no area
+  }
   const auto next_a = [na](int k) { return next_index(k, na); };
   const auto next_b = [nb](int k) { return next_index(k, nb); };
   const int i1n = next_a(i1), i2n = next_a(i2), k1n = next_b(k1), k2n = next_b(k2);
@@ -460,19 +540,22 @@ template <bool kTrusted>
   const double d_in1 = line_distance(b, nb, a[i1n], k1);
   const double d_out0 = line_distance(b, nb, a[i2], k2);
   const double d_out1 = line_distance(b, nb, a[i2n], k2);
-  if (!(d_in0 < 0.0 && d_in1 >= 0.0 && d_out0 >= 0.0 && d_out1 < 0.0)) return false;
-  // Two (nearly) collinear edges have no well-defined crossing: the crossing parameter is a
-  // ratio of rounding noise (the distances' noise is a few ulps of the coordinates times the
-  // edge length). Left to the clip, which has its own convention for collinear edges. The
-  // margin, 2^8 ulps, is passed by every crossing at an angle above ~1e-12 rad.
-  const double ulps = 256.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
-  if (!(d_in1 - d_in0 > ulps * l1_distance(b[k1], b[k1n]) &&
-        d_out0 - d_out1 > ulps * l1_distance(b[k2], b[k2n])))
-    return false;
-  // The same for b's edges against a's lines (not made when a certificate vouches for them).
-  // (The values and a's edge lengths are kept for the certificate.)
-  double e_in0 = 0.0, e_in1 = 0.0, e_out0 = 0.0, e_out1 = 0.0, l1_in = 0.0, l1_out = 0.0;
+  // Every comparison below is made only by the full check; a certificate vouches for all of
+  // them (certify), and the trusted evaluation computes only P, its area and centroid and the
+  // contact line, with the same operations as the full check after passing.
+  // (The values, spans and edge lengths are kept for the certificate.)
+  double e_in0 = 0.0, e_in1 = 0.0, e_out0 = 0.0, e_out1 = 0.0;
+  double l1_in = 0.0, l1_out = 0.0, l1_b_in = 0.0, l1_b_out = 0.0;
   if constexpr (!kTrusted) {
+    if (!(d_in0 < 0.0 && d_in1 >= 0.0 && d_out0 >= 0.0 && d_out1 < 0.0)) return false;
+    // Two (nearly) collinear edges have no well-defined crossing: the crossing parameter is a
+    // ratio of rounding noise (the distances' noise is a few ulps of the coordinates times the
+    // edge length). Left to the clip, which has its own convention for collinear edges. The
+    // margin, 2^8 ulps, is passed by every crossing at an angle above ~1e-12 rad.
+    const double ulps = 256.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
+    l1_b_in = l1_distance(b[k1], b[k1n]), l1_b_out = l1_distance(b[k2], b[k2n]);
+    if (!(d_in1 - d_in0 > ulps * l1_b_in && d_out0 - d_out1 > ulps * l1_b_out)) return false;
+    // The same for b's edges against a's lines.
     e_in0 = line_distance(a, na, b[k1], i1), e_in1 = line_distance(a, na, b[k1n], i1);
     e_out0 = line_distance(a, na, b[k2], i2), e_out1 = line_distance(a, na, b[k2n], i2);
     if (!(e_in0 >= 0.0 && e_in1 < 0.0 && e_out0 < 0.0 && e_out1 >= 0.0)) return false;
@@ -505,40 +588,53 @@ template <bool kTrusted>
     px[n] = b[j].x();
     py[n++] = b[j].y();
   }
-  // The clip counts crossings over the edges longer than the noise, so a part of P whose
-  // edges are all shorter (a chain of rounding size) is one it sees without crossings, and an
-  // edge within a factor 4 of that length could be seen either way: both left to the clip.
-  // (P's edges 0 .. n_chain_a lie on a, the others on b.)
-  const Rounding rounding(ba, bb);
-  // (Flags combined without branches: which edge is long differs from contact to contact.)
-  // (P's vertex 0 repeated after its last, so that edge k ends at k + 1 without a wrap: n
-  // is at most na + nb = kMaxOverlapVertices, within the arrays.)
-  px[n] = px[0];
-  py[n] = py[0];
-  bool ambiguous = false, long_on_a = false, long_on_b = false;
-  for (int k = 0; k < n; ++k) {
-    const double len = std::max(std::abs(px[k + 1] - px[k]), std::abs(py[k + 1] - py[k]));
-    ambiguous |= (len > 0.25 * rounding.noise) & (len <= 4.0 * rounding.noise);
-    const bool is_long = len > rounding.noise, on_a = k <= n_chain_a;
-    long_on_a |= is_long & on_a;
-    long_on_b |= is_long & !on_a;
-  }
-  if (ambiguous | !long_on_a | !long_on_b) return false;
   // Area and first moment relative to C1, as the area pass of the clip.
   const AreaMoments moments(px, py, n);
-  if (!rounding.is_area(0.25 * moments.twice)) return false;  // (nearly) touching: the clip decides
   const double cx = px[n_chain_a + 1] - px[0], cy = py[n_chain_a + 1] - py[0];  // C = C2 - C1
   const double area = 0.5 * moments.twice;
-  if (!(cx * cx + cy * cy > 1e-18 * area)) return false;  // no usable line: the clip's fallback
+  // (iii) The clip counts crossings over the edges longer than the noise, so a part of P
+  // whose edges are all shorter (a chain of rounding size) is one it sees without crossings,
+  // and an edge within a factor 4 of that length could be seen either way: both left to the
+  // clip, as are (nearly) touching contacts and those without a usable contact line. (P's
+  // edges 0 .. n_chain_a lie on a, the others on b.)
+  const Rounding rounding(ba, bb);
+  if constexpr (!kTrusted) {
+    // (Flags combined without branches: which edge is long differs from contact to contact.)
+    // (P's vertex 0 repeated after its last, so that edge k ends at k + 1 without a wrap: n
+    // is at most na + nb = kMaxOverlapVertices, within the arrays.)
+    px[n] = px[0];
+    py[n] = py[0];
+    bool ambiguous = false, long_on_a = false, long_on_b = false;
+    for (int k = 0; k < n; ++k) {
+      const double len = std::max(std::abs(px[k + 1] - px[k]), std::abs(py[k + 1] - py[k]));
+      ambiguous |= (len > 0.25 * rounding.noise) & (len <= 4.0 * rounding.noise);
+      const bool is_long = len > rounding.noise, on_a = k <= n_chain_a;
+      long_on_a |= is_long & on_a;
+      long_on_b |= is_long & !on_a;
+    }
+    if (ambiguous | !long_on_a | !long_on_b) return false;
+  }
+  // (Two comparisons of a few instructions that the trusted evaluation makes too.)
+  if (!rounding.is_area(0.25 * moments.twice)) return false;  // (nearly) touching
+  if (!(cx * cx + cy * cy > 1e-18 * area)) return false;      // the clip's fallback normal
   out->area = area;
   out->centroid = moments.centroid();
   out->contact_line = Eigen::Vector2d(cx, cy);
   out->n_crossings = 2;
   out->fallback = false;
   if constexpr (!kTrusted) {
-    if (certificate)
-      certify(ba, bb, std::min({e_in0, -e_in1, -e_out0, e_out1, inside_min}),
-              std::min(e_in0 - e_in1, e_out1 - e_out0), std::max(l1_in, l1_out), certificate);
+    if (certificate) {
+      CheckMargins m;
+      m.slack = std::min({-d_in0, d_in1, d_out0, -d_out1, e_in0, -e_in1, -e_out0, e_out1, inside_min});
+      m.margin = std::min({d_in1 - d_in0, d_out0 - d_out1, e_in0 - e_in1, e_out1 - e_out0});
+      m.edge_l1 = std::max({l1_in, l1_out, l1_b_in, l1_b_out});
+      m.crossing[0] = {d_in1 - d_in0, l1_in, l1_b_in,
+                       std::max(l1_distance(b[k1], a[i1]), l1_distance(b[k1], a[i1n]))};
+      m.crossing[1] = {d_out0 - d_out1, l1_out, l1_b_out,
+                       std::max(l1_distance(b[k2], a[i2]), l1_distance(b[k2], a[i2n]))};
+      m.px = px, m.py = py, m.n = n, m.c2 = n_chain_a + 1;
+      certify(ba, bb, m, certificate);
+    }
   }
   return true;
 }
@@ -672,11 +768,15 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   const double blx = bb.lo_x, bhx = bb.hi_x, bly = bb.lo_y, bhy = bb.hi_y;
   const double acx = ba.cx, acy = ba.cy;
   // Where a contact without area is reported: between the two vertex averages.
-  const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
+  // (Computed where it is needed: GCC did not sink it into the branches, ten instructions on
+  // every certified evaluation.)
+  const auto no_contact_point = [&ba, &bb] {
+    return Eigen::Vector2d(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
+  };
   if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
     if (topology) *topology = ContactTopology{};
     if (certificate) certificate->clear();
-    result.centroid = no_contact_point;
+    result.centroid = no_contact_point();
     return result;
   }
   // The topology of the last call: if it still describes the overlap, nothing to clip. With a
@@ -689,7 +789,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
       certificate->used = true;
       return result;
     }
-    // (A trusted check that fails, fails here too: the comparisons it kept are the same.)
+    // (A trusted evaluation that fails, fails here too: the comparisons it kept are the same.)
     if (overlap_from_topology<false>(a, na, ba, b, nb, bb, *topology, &result, certificate))
       return result;
     *topology = ContactTopology{};
@@ -700,7 +800,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // algorithm would end empty, so the answer is known.
   if (hint >= 0 && hint_separates(a, na, b, nb, hint, std::max(ba.magnitude, bb.magnitude))) {
     *separating_edge = hint;
-    result.centroid = no_contact_point;
+    result.centroid = no_contact_point();
     return result;
   }
   TaggedPolygon buf[2];

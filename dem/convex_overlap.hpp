@@ -107,18 +107,19 @@ struct ContactTopology {
 /// the two polygons have moved little relative to each other (the result is the same bits with
 /// or without it; docs/dem-geometry.md, "Certified topologies").
 ///
-/// The check of a remembered topology (the crossing signs of the other polygon's edges, their
+/// The check of a remembered topology (the crossing signs of all four crossing edges, their
 /// collinearity margins, the containment of every chain vertex in the other polygon) compares
 /// orientation values, each a cross product of differences of vertex coordinates, with a
-/// threshold. When the check passes, every value has a slack to its threshold, and a rigid
-/// motion that moves the vertices by at most d changes a value by at most d times a
-/// sensitivity that the polygons' radii bound, plus the rounding of the value at both times.
-/// `allowed_motion` is the largest d for which every skipped comparison provably keeps its
-/// outcome, rounding of the coordinates (placement) and of the values included. While the
-/// caller's bound on the relative motion since the certificate was made stays below it, the
-/// narrow phase skips those comparisons and evaluates the overlap from the topology directly;
-/// the comparisons it keeps (the signs of the crossing distances it needs anyway, the chain
-/// edge lengths, the area) are made as always.
+/// threshold; it also asks that no edge of the overlap polygon be of rounding size. When the
+/// check passes, every value has a slack to its threshold, and a rigid motion that moves the
+/// vertices by at most d changes a value by at most d times a sensitivity that the polygons'
+/// radii bound, plus the rounding of the value at both times; an edge of the overlap polygon
+/// changes by at most d times a lever that the crossing angles set. `allowed_motion` is the
+/// largest d for which every skipped comparison provably keeps its outcome, rounding of the
+/// coordinates (placement) and of the values included. While the caller's bound on the
+/// relative motion since the certificate was made stays below it, the narrow phase skips those
+/// comparisons and evaluates the overlap from the topology directly; it keeps only the area
+/// and contact line tests.
 struct TopologyCertificate {
   /// In: a bound on the motion of the two polygons relative to each other since the
   /// certificate was made [m]: with a's translation taken out, the largest distance any vertex

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <sstream>
 #include <cfloat>
 #include <cmath>
@@ -817,38 +818,80 @@ TEST(ConvexOverlap, TopologyPathAgreesWithTheClipWhateverTopologyIsPassedIn) {
 // relative to a and the two rotations, with a common translation on top; every evaluation
 // that uses the certificate gives the bits and the topology of the evaluation without one.
 // Motions beyond the certificate, or a magnitude that has doubled, must not use it.
+namespace {
+// A Voronoi contact of the certificate tests: two neighbouring cells of HardPairs near the
+// origin, at 30 or at 10^4 (by trial), b pushed into a by up to 0.03 along their centre line
+// and both turned by up to 0.05 rad (most contacts face to face, at small angles).
+struct CertificatePair {
+  const PolygonShape& sa;
+  const PolygonShape& sb;
+  int ma, mb;
+  double ra, rb, offset, pa, pb;
+  V xa, xb;
+  std::vector<V> a, b;  // the vertices as the last evaluate() placed them
+  static std::size_t partner(const HardPairs& pairs, Random& rng, std::size_t i) {
+    std::size_t j = rng.below(pairs.cells.size());
+    while (j == i || (pairs.centres[i] - pairs.centres[j]).norm() > 1.5) j = rng.below(pairs.cells.size());
+    return j;
+  }
+  CertificatePair(const HardPairs& pairs, Random& rng, int trial, std::size_t i)
+      : CertificatePair(pairs, rng, trial, i, partner(pairs, rng, i)) {}
+  CertificatePair(const HardPairs& pairs, Random& rng, int trial, std::size_t i, std::size_t j)
+      : sa(pairs.shapes[i]), sb(pairs.shapes[j]), ma(sa.size()), mb(sb.size()),
+        ra(polygon_bounds(sa.vertices.data(), ma).r), rb(polygon_bounds(sb.vertices.data(), mb).r),
+        offset(trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 30.0 : 1e4)), pa(0.0), pb(0.0),
+        a(static_cast<std::size_t>(ma)), b(static_cast<std::size_t>(mb)) {
+    const V origin(offset, -0.5 * offset);
+    const V d0 = (pairs.centres[j] - pairs.centres[i]).normalized();
+    xa = origin + pairs.centres[i];
+    xb = origin + pairs.centres[j] - d0 * rng.uniform(0.0, 0.03);
+    pa = rng.uniform(-0.05, 0.05);
+    pb = rng.uniform(-0.05, 0.05);
+  }
+  ConvexOverlap evaluate(const V& xa_, double pa_, const V& xb_, double pb_, ContactTopology* t,
+                         TopologyCertificate* c) {
+    place_vertices(sa, xa_, pa_, a.data());
+    place_vertices(sb, xb_, pb_, b.data());
+    const PolygonBounds ba = rigid_polygon_bounds(a.data(), ma, ra);
+    const PolygonBounds bb = rigid_polygon_bounds(b.data(), mb, rb);
+    int hint = -1;
+    return convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, t, c);
+  }
+  // The relative motion from the pair's pose as the Simulation measures it (SlotCertificate).
+  double motion(const V& xa1, double pa1, const V& xb1, double pb1) const {
+    const V dd = (xb1 - xa1) - (xb - xa);
+    return std::abs(dd.x()) + std::abs(dd.y()) + std::abs(pa1 - pa) * sa.bounding_radius +
+           std::abs(pb1 - pb) * sb.bounding_radius;
+  }
+  // Evaluates the pair moved to (xa1, pa1, xb1, pb1) with the certificate made at its pose and
+  // without, from the same topology; expects the same bits and topology. Returns whether the
+  // certificate was used.
+  bool used_and_same(const ContactTopology& topology, const TopologyCertificate& certificate,
+                     const V& xa1, double pa1, const V& xb1, double pb1, const std::string& where) {
+    TopologyCertificate c = certificate;
+    c.motion = motion(xa1, pa1, xb1, pb1);
+    ContactTopology t1 = topology, t2 = topology;
+    const ConvexOverlap with = evaluate(xa1, pa1, xb1, pb1, &t1, &c);
+    const ConvexOverlap without = evaluate(xa1, pa1, xb1, pb1, &t2, nullptr);
+    EXPECT_TRUE(same(with, without)) << where << describe(a, b, with, without, topology);
+    EXPECT_TRUE(t1 == t2) << where;
+    if (c.used) {
+      EXPECT_TRUE(t2.known()) << where << ": the certificate vouched for a topology the check rejects";
+    }
+    return c.used;
+  }
+};
+}  // namespace
+
 TEST(ConvexOverlap, ACertificateVouchesOnlyForWhatTheFullCheckFinds) {
   Random rng(20261218);
   const HardPairs pairs;
   int made = 0, used = 0, used_near_bound = 0, refused_beyond = 0;
   for (int trial = 0; trial < 4000; ++trial) {
-    const std::size_t i = rng.below(pairs.cells.size());
-    std::size_t j = rng.below(pairs.cells.size());
-    while (j == i || (pairs.centres[i] - pairs.centres[j]).norm() > 1.5) j = rng.below(pairs.cells.size());
-    const PolygonShape& sa = pairs.shapes[i];
-    const PolygonShape& sb = pairs.shapes[j];
-    const int ma = sa.size(), mb = sb.size();
-    const double ra = polygon_bounds(sa.vertices.data(), ma).r;
-    const double rb = polygon_bounds(sb.vertices.data(), mb).r;
-    const double offset = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? 30.0 : 1e4);
-    const V origin(offset, -0.5 * offset);
-    const V d0 = (pairs.centres[j] - pairs.centres[i]).normalized();
-    const V xa = origin + pairs.centres[i];
-    const V xb = origin + pairs.centres[j] - d0 * rng.uniform(0.0, 0.03);
-    const double pa = rng.uniform(-0.05, 0.05), pb = rng.uniform(-0.05, 0.05);
-    std::vector<V> a(static_cast<std::size_t>(ma)), b(static_cast<std::size_t>(mb));
-    const auto evaluate = [&](const V& xa_, double pa_, const V& xb_, double pb_,
-                              ContactTopology* t, TopologyCertificate* c) {
-      place_vertices(sa, xa_, pa_, a.data());
-      place_vertices(sb, xb_, pb_, b.data());
-      const PolygonBounds ba = rigid_polygon_bounds(a.data(), ma, ra);
-      const PolygonBounds bb = rigid_polygon_bounds(b.data(), mb, rb);
-      int hint = -1;
-      return convex_overlap(a.data(), ma, ba, b.data(), mb, bb, &hint, t, c);
-    };
+    CertificatePair pair(pairs, rng, trial, rng.below(pairs.cells.size()));
     ContactTopology topology;
     TopologyCertificate certificate;
-    evaluate(xa, pa, xb, pb, &topology, &certificate);
+    pair.evaluate(pair.xa, pair.pa, pair.xb, pair.pb, &topology, &certificate);
     if (!topology.known()) continue;
     ASSERT_TRUE(certificate.renewed) << trial;
     if (!certificate.valid()) continue;
@@ -865,42 +908,83 @@ TEST(ConvexOverlap, ACertificateVouchesOnlyForWhatTheFullCheckFinds) {
       // |Δd|_1 = w0 total / wsum along a random direction.
       const V dir(std::cos(angle), std::sin(angle));
       const V rel = dir * (w[0] * total / wsum / (std::abs(dir.x()) + std::abs(dir.y())));
-      const double dpa = (rng.below(2) ? 1.0 : -1.0) * w[1] * total / wsum / sa.bounding_radius;
-      const double dpb = (rng.below(2) ? 1.0 : -1.0) * w[2] * total / wsum / sb.bounding_radius;
+      const double dpa = (rng.below(2) ? 1.0 : -1.0) * w[1] * total / wsum / pair.sa.bounding_radius;
+      const double dpb = (rng.below(2) ? 1.0 : -1.0) * w[2] * total / wsum / pair.sb.bounding_radius;
       const V common(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
-      const V xa1 = xa + common, xb1 = xb + common + rel;
-      const double pa1 = pa + dpa, pb1 = pb + dpb;
-      TopologyCertificate c = certificate;
-      const V dd = (xb1 - xa1) - (xb - xa);
-      c.motion = std::abs(dd.x()) + std::abs(dd.y()) + std::abs(pa1 - pa) * sa.bounding_radius +
-                 std::abs(pb1 - pb) * sb.bounding_radius;
-      ContactTopology t1 = topology, t2 = topology;
-      const ConvexOverlap with = evaluate(xa1, pa1, xb1, pb1, &t1, &c);
-      const ConvexOverlap without = evaluate(xa1, pa1, xb1, pb1, &t2, nullptr);
       const std::string where = "trial " + std::to_string(trial) + " motion " + std::to_string(m) +
                                 " (" + std::to_string(f) + " of the certificate)";
-      ASSERT_TRUE(same(with, without)) << where << describe(a, b, with, without, topology);
-      ASSERT_TRUE(t1 == t2) << where;
-      if (c.used) {
+      const bool u = pair.used_and_same(topology, certificate, pair.xa + common, pair.pa + dpa,
+                                        pair.xb + common + rel, pair.pb + dpb, where);
+      if (HasFailure()) return;
+      if (u) {
         ++used;
-        ASSERT_TRUE(t2.known()) << where << ": the certificate vouched for a topology the check rejects";
         ASSERT_LE(f, 1.0) << where;
         if (f > 0.99) ++used_near_bound;
       }
-      if (f > 1.0 && !c.used) ++refused_beyond;
+      if (f > 1.0 && !u) ++refused_beyond;
     }
     // A magnitude that has doubled ends the certificate (the thresholds scale with it).
     TopologyCertificate c = certificate;
     c.motion = 0.0;
     ContactTopology t = topology;
-    const V far(3.0 * (offset + 10.0), 0.0);
-    evaluate(xa + far, pa, xb + far, pb, &t, &c);
+    const V far(3.0 * (pair.offset + 10.0), 0.0);
+    pair.evaluate(pair.xa + far, pair.pa, pair.xb + far, pair.pb, &t, &c);
     ASSERT_FALSE(c.used) << trial;
   }
   EXPECT_GT(made, 2000) << "Voronoi contacts with a certificate";
   EXPECT_GT(used, 19 * made) << "evaluations within the certificate (20 per certificate)";
   EXPECT_GT(used_near_bound, 7 * made);
   EXPECT_GT(refused_beyond, 3 * made);
+}
+
+// The certificate vouches for every comparison of the full check but the area and contact
+// line tests, among them the shape of P (no edge of rounding size), which the crossings
+// govern: a crossing of two edges at a small angle slides along them 1/sin(angle) times as
+// fast as the edges move. So the random motions above are joined by the worst ones: at the
+// bound (1 - 1e-6 of the certificate), b translated along the normal and the tangent of each
+// of the four crossing edges, either way, each polygon turned alone either way, and b
+// translated so by half the bound with both polygons turned by a quarter each; for the
+// contacts of CertificatePair, with a common translation on top.
+TEST(ConvexOverlap, ACertificateHoldsAtItsBoundInTheFastestDirections) {
+  Random rng(20261221);
+  const HardPairs pairs;
+  int made = 0, used = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    CertificatePair pair(pairs, rng, trial, rng.below(pairs.cells.size()));
+    ContactTopology topology;
+    TopologyCertificate certificate;
+    pair.evaluate(pair.xa, pair.pa, pair.xb, pair.pb, &topology, &certificate);
+    if (!topology.known() || !certificate.valid()) continue;
+    ++made;
+    const std::vector<V> a0 = pair.a, b0 = pair.b;
+    const auto edge = [](const std::vector<V>& p, int k) -> V {
+      return p[static_cast<std::size_t>((k + 1) % static_cast<int>(p.size()))] - p[static_cast<std::size_t>(k)];
+    };
+    std::vector<V> directions;
+    for (const V& e : std::array<V, 4>{edge(a0, topology.a_in), edge(a0, topology.a_out), edge(b0, topology.b_in),
+                       edge(b0, topology.b_out)}) {
+      const V t = e / (std::abs(e.x()) + std::abs(e.y()));  // |t|_1 = 1
+      for (const V& d : {t, V(-t.y(), t.x())}) directions.push_back(d), directions.push_back(-d);
+    }
+    const double bound = certificate.allowed_motion * (1.0 - 1e-6);
+    const V common(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+    const double turn_a = bound / pair.sa.bounding_radius, turn_b = bound / pair.sb.bounding_radius;
+    int m = 0;
+    const auto check = [&](const V& rel, double dpa, double dpb) {
+      const std::string where = "trial " + std::to_string(trial) + " motion " + std::to_string(m++);
+      used += pair.used_and_same(topology, certificate, pair.xa + common, pair.pa + dpa,
+                                 pair.xb + common + rel, pair.pb + dpb, where);
+    };
+    for (const V& d : directions) {
+      check(d * bound, 0.0, 0.0);
+      for (double sa : {-0.5, 0.5})
+        for (double sb : {-0.5, 0.5}) check(d * (0.5 * bound), sa * turn_a * 0.5, sb * turn_b * 0.5);
+    }
+    for (double s : {-1.0, 1.0}) check(V::Zero(), s * turn_a, 0.0), check(V::Zero(), 0.0, s * turn_b);
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(made, 1500) << "Voronoi contacts with a certificate";
+  EXPECT_GT(used, 40 * made) << "of the 44 motions per certificate";
 }
 
 // The bounds are computed with x and y in one two-lane packet (convex_overlap.cpp,
