@@ -739,6 +739,21 @@ double hint_separation(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* 
   return -d_max / (q[next_index(e, nq)] - q[e]).norm();
 }
 
+// The gate of the certified evaluation and the evaluation. (The boxes are compared first as in
+// the full path, which on disjoint boxes reports no contact whatever the topology.)
+bool certified_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
+                       const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
+                       const ContactTopology& topology, const TopologyCertificate& certificate,
+                       ConvexOverlap* out) {
+  if (!(topology.known() && certificate.valid() &&
+        certificate.motion * (1.0 + 0x1p-20) <= certificate.allowed_motion &&
+        std::max(ba.magnitude, bb.magnitude) <= 2.0 * certificate.magnitude))
+    return false;
+  if (ba.hi_x <= bb.lo_x || bb.hi_x <= ba.lo_x || ba.hi_y <= bb.lo_y || bb.hi_y <= ba.lo_y)
+    return false;
+  return overlap_from_topology<true>(a, na, ba, b, nb, bb, topology, out, nullptr);
+}
+
 namespace {
 
 // A separating edge of a no-contact pair, as a hint that hint_separates accepts, or -1: b's
@@ -782,10 +797,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // The topology of the last call: if it still describes the overlap, nothing to clip. With a
   // certificate that covers the motion since it was made, most of the check is known to pass.
   if (topology && topology->known()) {
-    if (certificate && certificate->valid() &&
-        certificate->motion * (1.0 + 0x1p-20) <= certificate->allowed_motion &&
-        std::max(ba.magnitude, bb.magnitude) <= 2.0 * certificate->magnitude &&
-        overlap_from_topology<true>(a, na, ba, b, nb, bb, *topology, &result, nullptr)) {
+    if (certificate && certified_overlap(a, na, ba, b, nb, bb, *topology, *certificate, &result)) {
       certificate->used = true;
       return result;
     }

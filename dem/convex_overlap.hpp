@@ -242,6 +242,19 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBoun
                              int* separating_edge, ContactTopology* topology,
                              TopologyCertificate* certificate);
 
+/// The certified evaluation alone, the common case of a contact in a relaxed packing: if
+/// `topology` is known, `certificate` is valid, the relative motion in certificate.motion is
+/// within it and the coordinate magnitude has not doubled, writes the overlap as the overload
+/// above would (the same bits; it would also set certificate->used) to *out and returns true.
+/// Otherwise, and where one of the two tests the certificate does not vouch for (the area and
+/// the contact line) fails, returns false and leaves *out as it was: call that overload. For
+/// callers whose contacts keep their topology in place (the Simulation): no separating-edge
+/// hint, topology or certificate to copy in and out.
+bool certified_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
+                       const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
+                       const ContactTopology& topology, const TopologyCertificate& certificate,
+                       ConvexOverlap* out);
+
 /// As above, and also writes the intersection polygon (counter-clockwise) to `polygon`
 /// (capacity kMaxOverlapVertices) and its vertex count to *n_polygon (0 when empty).
 ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* b, int nb,

@@ -659,9 +659,12 @@ void Simulation::step_phases(StepFlags& flags) {
   const double max_frac = params_.max_overlap_fraction;
   const bool certificates = use_certificates_;
   std::int64_t certified = 0, separated = 0;
+  // The overlaps of a block's slots, made once per thread and step, not per block (the
+  // default constructor zeroes them): a slot's entry is written before it is read, its area
+  // for every slot, the rest for those that touch.
+  ConvexOverlap overlap[kSlotBlock];
   // The slots [s_begin, s_end) (at most kSlotBlock of them).
   auto evaluate_block = [&](std::ptrdiff_t s_begin, std::ptrdiff_t s_end) __attribute__((always_inline)) {
-    ConvexOverlap overlap[kSlotBlock];
     // The block's slots split by what they were at the last step, pairs apart and contacts
     // (each list in slot order), and, after the narrow phase, those that touch and those
     // that have just opened. Which of the two a slot is alternates from slot to slot in no
@@ -710,20 +713,28 @@ void Simulation::step_phases(StepFlags& flags) {
                           std::abs(phi_i - sc->phi_i) * bound_[i] +
                           std::abs(phi_j - sc->phi_j) * bound_[j];
         }
-        int hint = sl.separating_edge;
-        ContactTopology topology = sl.topology;
-        ov = convex_overlap(&world_vertices_[static_cast<std::size_t>(vertex_offset_[i])],
-                            vertex_offset_[i + 1] - vertex_offset_[i], bounds_[i],
-                            &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])],
-                            vertex_offset_[j + 1] - vertex_offset_[j], bounds_[j], &hint,
-                            &topology, sc ? &cert : nullptr);
-        if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
-        if (topology != sl.topology) sl.topology = topology;
-        if (sc) {
-          if (cert.allowed_motion != sc->allowed_motion) sc->allowed_motion = cert.allowed_motion;
-          if (cert.magnitude != sc->magnitude) sc->magnitude = cert.magnitude;
-          if (cert.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
-          certified += cert.used;
+        const Eigen::Vector2d* va = &world_vertices_[static_cast<std::size_t>(vertex_offset_[i])];
+        const Eigen::Vector2d* vb = &world_vertices_[static_cast<std::size_t>(vertex_offset_[j])];
+        const int na = vertex_offset_[i + 1] - vertex_offset_[i];
+        const int nb = vertex_offset_[j + 1] - vertex_offset_[j];
+        // The common case first, the certified evaluation, which changes nothing of the slot
+        // (convex_overlap would leave it as it is too: a contact has no separating-edge hint).
+        if (sc && sl.separating_edge < 0 &&
+            certified_overlap(va, na, bounds_[i], vb, nb, bounds_[j], sl.topology, cert, &ov)) {
+          ++certified;
+        } else {
+          int hint = sl.separating_edge;
+          ContactTopology topology = sl.topology;
+          ov = convex_overlap(va, na, bounds_[i], vb, nb, bounds_[j], &hint, &topology,
+                              sc ? &cert : nullptr);
+          if (hint != sl.separating_edge) sl.separating_edge = static_cast<std::int16_t>(hint);
+          if (topology != sl.topology) sl.topology = topology;
+          if (sc) {
+            if (cert.allowed_motion != sc->allowed_motion) sc->allowed_motion = cert.allowed_motion;
+            if (cert.magnitude != sc->magnitude) sc->magnitude = cert.magnitude;
+            if (cert.renewed) sc->dx = d.x(), sc->dy = d.y(), sc->phi_i = phi_i, sc->phi_j = phi_j;
+            certified += cert.used;
+          }
         }
       }
       const bool touches = ov.area > 0.0;
