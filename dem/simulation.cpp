@@ -663,6 +663,7 @@ void Simulation::step_phases(StepFlags& flags) {
   // default constructor zeroes them): a slot's entry is written before it is read, its area
   // for every slot, the rest for those that touch.
   ConvexOverlap overlap[kSlotBlock];
+  const std::ptrdiff_t last_slot = static_cast<std::ptrdiff_t>(slots_.size()) - 1;
   // The slots [s_begin, s_end) (at most kSlotBlock of them).
   auto evaluate_block = [&](std::ptrdiff_t s_begin, std::ptrdiff_t s_end) __attribute__((always_inline)) {
     // The block's slots split by what they were at the last step, pairs apart and contacts
@@ -677,6 +678,12 @@ void Simulation::step_phases(StepFlags& flags) {
     int n_was_apart = 0, n_was_contact = 0, n_touching = 0, n_opened = 0;
     for (std::ptrdiff_t s = s_begin; s < s_end; ++s) {
       const int local = static_cast<int>(s - s_begin);
+      // The next block's slot and certificate lines, fetched while this block is evaluated:
+      // in a large packing they come from memory, and the first read of a certificate by the
+      // loops below was the step's costliest stall (a tenth of the step at N = 25 600).
+      const std::size_t ahead = static_cast<std::size_t>(std::min(s + kSlotBlock, last_slot));
+      __builtin_prefetch(&slot_certificate_[ahead]);
+      __builtin_prefetch(&slots_[ahead]);
       const bool active = slots_[static_cast<std::size_t>(s)].active;
       was_apart[n_was_apart] = local;
       n_was_apart += !active;
