@@ -146,6 +146,39 @@ void BM_ConvexOverlapTopology(benchmark::State& state) { overlap_dem_path(state,
 BENCHMARK(BM_ConvexOverlapClip);
 BENCHMARK(BM_ConvexOverlapTopology);
 
+// The certified evaluation (certified_overlap) of the same contacts, each with the certificate
+// its full check made and no motion since: what a DEM step does for nearly every contact of a
+// relaxed packing (docs/dem-geometry.md, "Certified topologies").
+void BM_ConvexOverlapCertified(benchmark::State& state) {
+  const ContactSet& s = voronoi_contacts();
+  const std::size_t n = s.a.size();
+  const SetBounds bounds = bounds_of(s);
+  std::vector<soilprobe::dem::ContactTopology> topology(n);
+  std::vector<soilprobe::dem::TopologyCertificate> certificate(n);
+  std::size_t certified = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    int hint = -1;
+    soilprobe::dem::convex_overlap(s.a[k].data(), static_cast<int>(s.a[k].size()), bounds.a[k],
+                                   s.b[k].data(), static_cast<int>(s.b[k].size()), bounds.b[k],
+                                   &hint, &topology[k], &certificate[k]);
+    certified += topology[k].known() && certificate[k].valid();
+  }
+  std::size_t k = 0;
+  soilprobe::dem::ConvexOverlap o;
+  for (auto _ : state) {
+    const bool ok = soilprobe::dem::certified_overlap(
+        s.a[k].data(), static_cast<int>(s.a[k].size()), bounds.a[k], s.b[k].data(),
+        static_cast<int>(s.b[k].size()), bounds.b[k], topology[k], certificate[k], &o);
+    benchmark::DoNotOptimize(ok);
+    benchmark::DoNotOptimize(o);
+    if (++k == n) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["certified"] = static_cast<double>(certified);
+  state.counters["contacts"] = static_cast<double>(n);
+}
+BENCHMARK(BM_ConvexOverlapCertified);
+
 // A miss that survives the bounding-circle test but not the bounding boxes (a typical
 // skin candidate).
 void BM_ConvexOverlapMiss(benchmark::State& state) {
