@@ -249,7 +249,9 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const PolygonBoun
 /// Otherwise, and where one of the two tests the certificate does not vouch for (the area and
 /// the contact line) fails, returns false and leaves *out as it was: call that overload. For
 /// callers whose contacts keep their topology in place (the Simulation): no separating-edge
-/// hint, topology or certificate to copy in and out.
+/// hint, topology or certificate to copy in and out. Precondition: `certificate` is the one
+/// that overload last wrote for this `topology` of these two polygons (the certified path
+/// trusts the topology's indices, which the check that made the certificate verified).
 bool certified_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& bounds_a,
                        const Eigen::Vector2d* b, int nb, const PolygonBounds& bounds_b,
                        const ContactTopology& topology, const TopologyCertificate& certificate,
