@@ -215,6 +215,19 @@ ConvexOverlap convex_overlap(const Eigen::Vector2d* a, int na, const Eigen::Vect
 
 namespace {
 
+// Whether the bounding boxes of a and b are apart (or only touch): then they do not overlap.
+[[gnu::always_inline]] inline bool boxes_apart(const PolygonBounds& ba, const PolygonBounds& bb) {
+  return ba.hi_x <= bb.lo_x || bb.hi_x <= ba.lo_x || ba.hi_y <= bb.lo_y || bb.hi_y <= ba.lo_y;
+}
+
+// Where a contact without area is reported: between the two vertex averages. (A function, so
+// that it is computed only where it is reported: as a local, GCC did not sink it into the
+// branches, ten instructions on every certified evaluation.)
+[[gnu::always_inline]] inline Eigen::Vector2d no_contact_point(const PolygonBounds& ba,
+                                                              const PolygonBounds& bb) {
+  return Eigen::Vector2d(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
+}
+
 // Rounding noise in the coordinates is ~eps * (coordinate magnitude); the overlap is no
 // larger than the intersection of the two bounding boxes. An area below a generous multiple
 // of noise * size is a touching contact (tangency, shared vertex or edge) and carries no
@@ -269,9 +282,8 @@ struct AreaMoments {
                         const PolygonBounds& ba, const Eigen::Vector2d* b, int nb,
                         const PolygonBounds& bb, Eigen::Vector2d* polygon, int* n_polygon) {
   ConvexOverlap result;
-  const Eigen::Vector2d no_contact_point(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
   if (p.n < 3) {
-    result.centroid = no_contact_point;
+    result.centroid = no_contact_point(ba, bb);
     return result;
   }
 
@@ -301,7 +313,7 @@ struct AreaMoments {
   }
   if (first_tag >= 0 && first_tag != last_tag) ++crossings;
   if (!rounding.is_area(twice)) {
-    result.centroid = no_contact_point;
+    result.centroid = no_contact_point(ba, bb);
     return result;
   }
   result.area = 0.5 * twice;
@@ -371,8 +383,9 @@ struct CheckMargins {
     double line;    // |e|_1 of b's edge (the line of the d's)
     double reach;   // the larger |r|_1 of the two d's (a's vertex less the line's first)
   } crossing[2];
-  // P: its n vertices (px, py), C1 at 0 and C2 at c2, the others vertices of a or b.
-  const double *px, *py;
+  // P: its n edges' max(|Δx|, |Δy|) (edge k from vertex k to k + 1, cyclically), with C1 at
+  // vertex 0 and C2 at vertex c2, the others vertices of a or b.
+  const double* edge_length;
   int n, c2;
 };
 
@@ -457,7 +470,7 @@ void certify(const PolygonBounds& ba, const PolygonBounds& bb, const CheckMargin
   double by_shape = cap;
   for (int k = 0; k < m.n; ++k) {
     const int k1 = k + 1 == m.n ? 0 : k + 1;
-    const double len = std::max(std::abs(m.px[k1] - m.px[k]), std::abs(m.py[k1] - m.py[k]));
+    const double len = m.edge_length[k];
     const int ck = k == 0 ? 0 : (k == m.c2 ? 1 : -1), ck1 = k1 == 0 ? 0 : (k1 == m.c2 ? 1 : -1);
     const double l = (ck < 0 ? 1.0 : lever[ck]) + (ck1 < 0 ? 1.0 : lever[ck1]);
     const double free = len * (1.0 - 4.0 * u) - 4.0 * noise_max * (1.0 + 4.0 * u) -
@@ -598,6 +611,7 @@ template <bool kTrusted>
   // clip, as are (nearly) touching contacts and those without a usable contact line. (P's
   // edges 0 .. n_chain_a lie on a, the others on b.)
   const Rounding rounding(ba, bb);
+  double edge_length[kMaxOverlapVertices + 1];
   if constexpr (!kTrusted) {
     // (Flags combined without branches: which edge is long differs from contact to contact.)
     // (P's vertex 0 repeated after its last, so that edge k ends at k + 1 without a wrap: n
@@ -607,6 +621,7 @@ template <bool kTrusted>
     bool ambiguous = false, long_on_a = false, long_on_b = false;
     for (int k = 0; k < n; ++k) {
       const double len = std::max(std::abs(px[k + 1] - px[k]), std::abs(py[k + 1] - py[k]));
+      edge_length[k] = len;  // (for the certificate)
       ambiguous |= (len > 0.25 * rounding.noise) & (len <= 4.0 * rounding.noise);
       const bool is_long = len > rounding.noise, on_a = k <= n_chain_a;
       long_on_a |= is_long & on_a;
@@ -632,7 +647,7 @@ template <bool kTrusted>
                        std::max(l1_distance(b[k1], a[i1]), l1_distance(b[k1], a[i1n]))};
       m.crossing[1] = {d_out0 - d_out1, l1_out, l1_b_out,
                        std::max(l1_distance(b[k2], a[i2]), l1_distance(b[k2], a[i2n]))};
-      m.px = px, m.py = py, m.n = n, m.c2 = n_chain_a + 1;
+      m.edge_length = edge_length, m.n = n, m.c2 = n_chain_a + 1;
       certify(ba, bb, m, certificate);
     }
   }
@@ -739,8 +754,10 @@ double hint_separation(const Eigen::Vector2d* a, int na, const Eigen::Vector2d* 
   return -d_max / (q[next_index(e, nq)] - q[e]).norm();
 }
 
-// The gate of the certified evaluation and the evaluation. (The boxes are compared first as in
-// the full path, which on disjoint boxes reports no contact whatever the topology.)
+// The gate of the certified evaluation and the evaluation. (The boxes are compared too: the
+// full path reports no contact on boxes apart whatever the topology. When the full path calls
+// this, it has compared them already; a repeat of four comparisons, kept so that the gate is
+// written once.)
 bool certified_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& ba,
                        const Eigen::Vector2d* b, int nb, const PolygonBounds& bb,
                        const ContactTopology& topology, const TopologyCertificate& certificate,
@@ -749,8 +766,7 @@ bool certified_overlap(const Eigen::Vector2d* a, int na, const PolygonBounds& ba
         certificate.motion * (1.0 + 0x1p-20) <= certificate.allowed_motion &&
         std::max(ba.magnitude, bb.magnitude) <= 2.0 * certificate.magnitude))
     return false;
-  if (ba.hi_x <= bb.lo_x || bb.hi_x <= ba.lo_x || ba.hi_y <= bb.lo_y || bb.hi_y <= ba.lo_y)
-    return false;
+  if (boxes_apart(ba, bb)) return false;
   return overlap_from_topology<true>(a, na, ba, b, nb, bb, topology, out, nullptr);
 }
 
@@ -779,19 +795,10 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
 
   // Bounding boxes: the cheap rejection of most broad-phase candidates (the Verlet skin
   // makes many of them non-overlapping).
-  const double alx = ba.lo_x, ahx = ba.hi_x, aly = ba.lo_y, ahy = ba.hi_y;
-  const double blx = bb.lo_x, bhx = bb.hi_x, bly = bb.lo_y, bhy = bb.hi_y;
-  const double acx = ba.cx, acy = ba.cy;
-  // Where a contact without area is reported: between the two vertex averages.
-  // (Computed where it is needed: GCC did not sink it into the branches, ten instructions on
-  // every certified evaluation.)
-  const auto no_contact_point = [&ba, &bb] {
-    return Eigen::Vector2d(0.5 * (ba.cx + bb.cx), 0.5 * (ba.cy + bb.cy));
-  };
-  if (ahx <= blx || bhx <= alx || ahy <= bly || bhy <= aly) {
+  if (boxes_apart(ba, bb)) {
     if (topology) *topology = ContactTopology{};
     if (certificate) certificate->clear();
-    result.centroid = no_contact_point();
+    result.centroid = no_contact_point(ba, bb);
     return result;
   }
   // The topology of the last call: if it still describes the overlap, nothing to clip. With a
@@ -812,7 +819,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // algorithm would end empty, so the answer is known.
   if (hint >= 0 && hint_separates(a, na, b, nb, hint, std::max(ba.magnitude, bb.magnitude))) {
     *separating_edge = hint;
-    result.centroid = no_contact_point();
+    result.centroid = no_contact_point(ba, bb);
     return result;
   }
   TaggedPolygon buf[2];
@@ -831,6 +838,7 @@ ConvexOverlap overlap_with_bounds(const Eigen::Vector2d* a, int na, const Polygo
   // in clip() and of the running polygon's vertices (which lie on a's hull up to a few
   // ulps), so a skipped clip is one whose every computed distance has the decided sign:
   // the result has the bits of the full clip (convex_overlap_full_clip; tested).
+  const double acx = ba.cx, acy = ba.cy;
   const double r_safe = ba.r * (1.0 + 64.0 * DBL_EPSILON) +
                         1024.0 * DBL_EPSILON * std::max(ba.magnitude, bb.magnitude);
   const double ar2 = r_safe * r_safe;
