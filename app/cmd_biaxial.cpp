@@ -30,6 +30,12 @@ namespace {
 using namespace soilprobe;
 namespace fs = std::filesystem;
 
+// Rows of a biaxial table up to and including its largest q/p.
+std::size_t rows_to_peak(const CsvTable& t) {
+  const auto r = t.column(schema::col::q_over_p);
+  return static_cast<std::size_t>(std::max_element(r.begin(), r.end()) - r.begin()) + 1;
+}
+
 class BiaxialCommand final : public cli::Command {
  public:
   std::string name() const override { return "biaxial"; }
@@ -131,12 +137,31 @@ class BiaxialCommand final : public cli::Command {
         for (std::size_t k = 0; k < e.size(); ++k) v.emplace_back(e[k], r[k]);
         return v;
       };
+      // The curves are compared up to the slower test's peak: past it the sample localises
+      // and its curve is one realisation of a stick-slip sequence, which no rate repeats.
       const dem::QuasiStaticCheck qs = dem::compare_responses(pairs(table), pairs(fast));
-      write_json_result(ctx.out / "quasi_static_check.json", qs.to_json(), prov);
+      const std::size_t peak_rows = rows_to_peak(table);
+      auto head = [&](std::vector<std::pair<double, double>> v) {
+        v.resize(std::min(v.size(), peak_rows));
+        return v;
+      };
+      const dem::QuasiStaticCheck pre = dem::compare_responses(head(pairs(table)), head(pairs(fast)));
+      const BiaxialSummary sf = summarize_biaxial(fast, "biaxial (t0/2)");
+      const dem::BiaxialRateCheck rc = dem::compare_biaxial_summaries(
+          {s.friction_angle_deg, s.dilatancy_angle_deg, s.poisson_initial},
+          {sf.friction_angle_deg, sf.dilatancy_angle_deg, sf.poisson_initial}, pre.relative_change);
+      nlohmann::json qs_json = qs.to_json();
+      qs_json["pre_peak"] = pre.to_json();
+      qs_json["summaries"] = rc.to_json();
+      write_json_result(ctx.out / "quasi_static_check.json", qs_json, prov);
       summary["quasi_static_relative_change"] = qs.relative_change;
-      summary["quasi_static_ok"] = qs.passed;
-      spdlog::info("biaxial: quasi-static check: relative change {:.3g} ({})", qs.relative_change,
-                   qs.passed ? "below 5 %" : "NOT below 5 %: lower --strain-rate");
+      summary["quasi_static_pre_peak_relative_change"] = pre.relative_change;
+      summary["quasi_static_summaries"] = rc.to_json();
+      summary["quasi_static_ok"] = rc.passed;
+      spdlog::info("biaxial: quasi-static check at twice the rate: friction angle {:+.2f} deg, dilatancy "
+                   "angle {:+.2f} deg, Poisson ratio {:+.1f} %, curve to the peak {:.3g} (whole curve {:.3g}): {}",
+                   rc.d_friction_deg, rc.d_dilatancy_deg, 100 * rc.poisson_relative, pre.relative_change,
+                   qs.relative_change, rc.passed ? "passed" : "NOT passed: lower --strain-rate");
     }
     write_json_result(ctx.out / schema::kSummaryJson, summary, prov);
     return 0;

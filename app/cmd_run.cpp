@@ -70,9 +70,14 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("directions", directions_, "probe directions per envelope", 4, 720);
     o.add("amplitude", amplitude_, "probe amplitude relative to p", 1e-9, 0.1);
     o.add("strain-rate", strain_rate_, "axial strain rate of the DEM biaxial tests per t_s", 1e-12, 1e-2);
-    o.add("alpha1", alpha1_, "normal damping time t_n/t_s of the DEM experiments (paper: 0.1)", 1e-6, 1e6);
-    o.add("alpha2", alpha2_, "tangential damping time t_t/t_s of the DEM experiments (paper: 0.5)", 1e-6, 1e6);
-    o.add("dt-ratio", dt_ratio_, "time step dt/t_s of the DEM experiments", 1e-9, 1.0);
+    o.add("damping", damping_,
+          "reading of the paper's damping constants in the DEM experiments: 'rates' (adopted) or 'times' "
+          "(docs/design.md, \"The damping constants\")")
+        ->check(CLI::IsMember({"rates", "times"}));
+    o.add("alpha1", alpha1_, "normal damping time t_n/t_s of the DEM experiments (< 0: from --damping)", -1.0, 1e6);
+    o.add("alpha2", alpha2_, "tangential damping time t_t/t_s of the DEM experiments (< 0: from --damping)", -1.0, 1e6);
+    o.add("alpha3", alpha3_, "wall damping time t_b/t_s of the DEM experiments (< 0: from --damping)", -1.0, 1e6);
+    o.add("dt-ratio", dt_ratio_, "time step dt/t_s of the DEM experiments (< 0: from --damping)", -1.0, 1.0);
     o.add("hold", hold_, "hold of the drift-corrected probes [t_s] (0: relax each probe instead)", 0.0, 1e9);
     o.add("probe-alpha4", probe_alpha4_, "loading time t0/t_s of a probe ramp (the ramp lasts t0/2)", 1e-3, 1e9);
     o.add("stair-steps", stair_steps_, "step sizes of the DEM stair paths, relative to p0 = 640 kPa")->delimiter(',');
@@ -192,15 +197,26 @@ class RunCommand final : public soilprobe::cli::Command {
               "--relax-wall", "0.05", "--approach-alpha4", "200", "--alpha4", "100"};
     };
     // The control parameters and relaxation of every DEM experiment of the full run
-    // (docs/pipeline.md, "DEM settings of the default run"): damping times alpha1 = alpha2 = 1
-    // at dt = 0.01 t_s (the paper's 0.1, 0.5 need dt = 0.001 t_s and have 3x the viscous
-    // stress of a strain rate) and the frame criterion of the relaxation. --quick keeps its
-    // own loose settings.
+    // (docs/pipeline.md, "DEM settings of the default run"): the reading of the paper's
+    // damping constants (--damping, with any explicit alpha or dt on top) and the frame
+    // criterion of the relaxation. --quick keeps its own loose relaxation settings.
     // Stairs and yield steps are >= 1e3 times a probe's increment: their relaxations stop at
     // 10x the probes' frame strain rate.
     auto dem_control = [&]() -> std::vector<std::string> {
-      if (quick_) return {};
-      return {"--alpha1", num(alpha1_), "--alpha2", num(alpha2_), "--dt-ratio", num(dt_ratio_)};
+      // --quick tests the machinery on a loose 25-polygon packing, which under the weakly
+      // damped contacts of the rates reading does not come to rest within the quick
+      // relaxation limits (kinetic ratio ~1 after 400 t_s): it runs with the sample's own,
+      // strongly damped control parameters.
+      if (quick_) return {"--damping", "state"};
+      std::vector<std::string> a{"--damping", damping_};
+      const std::pair<const char*, double> overrides[] = {
+          {"--alpha1", alpha1_}, {"--alpha2", alpha2_}, {"--alpha3", alpha3_}, {"--dt-ratio", dt_ratio_}};
+      for (const auto& [flag, value] : overrides)
+        if (value >= 0) {
+          a.emplace_back(flag);
+          a.push_back(num(value));
+        }
+      return a;
     };
     auto dem_common = [&](double strain_rate_factor = 1.0) -> std::vector<std::string> {
       std::vector<std::string> a = dem_control();
@@ -507,7 +523,8 @@ class RunCommand final : public soilprobe::cli::Command {
   std::vector<double> lateral_{80e3, 160e3, 320e3};
   double axial_strain_ = 0.05;
   double strain_rate_ = 5e-6;
-  double alpha1_ = 1.0, alpha2_ = 1.0, dt_ratio_ = 0.01;
+  std::string damping_ = "rates";
+  double alpha1_ = -1.0, alpha2_ = -1.0, alpha3_ = -1.0, dt_ratio_ = -1.0;
   // A ramp of 100 t_s and a hold of 400 t_s pass the t0/2 check (2.3 %); a hold of 200 t_s
   // after a 200 t_s ramp does not (8.4 %: the shear response is still growing).
   double hold_ = 400.0, probe_alpha4_ = 200.0;

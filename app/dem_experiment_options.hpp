@@ -33,18 +33,31 @@ struct DemExperimentOptions {
   int workers = 0;              ///< 0: the machine's cores
   long max_runs = -1;
   bool quasi_static_check = false;
-  /// Control parameters of the experiment (< 0: the start state's own). The paper's
-  /// alpha1 = 0.1 is an overdamped contact (damping ratio 5): its viscous stress under a
-  /// strain rate is ~ k_n rate t_s / alpha1, 10x that of alpha1 = 1, and it needs a 10x
-  /// smaller step (docs/dem-experiments.md, "Damping and the quasi-static check").
+  /// The reading of the paper's damping constants the experiment runs with
+  /// (dem::DampingReading; docs/design.md, "The damping constants"): "rates" (adopted),
+  /// "times", or "state" (the start state's own control parameters).
+  std::string damping = "rates";
+  /// Control parameters of the experiment on top of --damping (< 0: the reading's, or the
+  /// state's under --damping state). The viscous stress of a test under a strain rate is
+  /// ~ k_n rate t_s / alpha1 (docs/dem-experiments.md, "Damping and the quasi-static check").
   double alpha1 = -1.0, alpha2 = -1.0, alpha3 = -1.0, dt_ratio = -1.0;
+  /// The time step of the "rates" reading: the step is limited by the contact stiffness there
+  /// (docs/dem-experiments.md, "Time step").
+  static constexpr double kRatesDtRatio = 0.01;
+  /// Under "times" the step is this fraction of the largest stable one of the damping.
+  static constexpr double kTimesDtFraction = 0.9;
 
   void add(cli::CommandOptions& o, bool campaign) {
     o.add("state", state, "start state: a DEM state file or a folder written by `soilprobe sample`");
-    o.add("alpha1", alpha1, "normal damping time t_n/t_s of the experiment (< 0: the state's)", -1.0, 1e9);
-    o.add("alpha2", alpha2, "tangential damping time t_t/t_s of the experiment (< 0: the state's)", -1.0, 1e9);
-    o.add("alpha3", alpha3, "wall damping time t_b/t_s of the experiment (< 0: the state's)", -1.0, 1e9);
-    o.add("dt-ratio", dt_ratio, "time step dt/t_s of the experiment (< 0: the state's)", -1.0, 1.0);
+    o.add("damping", damping,
+          "reading of the paper's damping constants alpha1..3 = 0.1, 0.5, 0.001: 'rates' (gamma t_s, "
+          "adopted: relaxation times 10, 2, 1000 t_s, dt 0.01 t_s), 'times' (t/t_s, overdamped, a tiny "
+          "stable step) or 'state' (the start state's own)")
+        ->check(CLI::IsMember({"rates", "times", "state"}));
+    o.add("alpha1", alpha1, "normal damping time t_n/t_s of the experiment (< 0: from --damping)", -1.0, 1e9);
+    o.add("alpha2", alpha2, "tangential damping time t_t/t_s of the experiment (< 0: from --damping)", -1.0, 1e9);
+    o.add("alpha3", alpha3, "wall damping time t_b/t_s of the experiment (< 0: from --damping)", -1.0, 1e9);
+    o.add("dt-ratio", dt_ratio, "time step dt/t_s of the experiment (< 0: from --damping)", -1.0, 1.0);
     o.add("alpha4", alpha4, "loading time t0/t_s of one stress ramp (the ramp lasts t0/2)", 1e-3, 1e9);
     o.add("approach-alpha4", approach_alpha4,
           "loading time t0/t_s of the ramps that bring the sample to the start stress", 1e-3, 1e9);
@@ -115,16 +128,36 @@ struct DemExperimentOptions {
   /// the stable one for these damping times is refused with the largest stable value).
   dem::Simulation load_start(const std::filesystem::path& file) const {
     dem::Simulation sim(dem::load_state(file));
-    if (alpha1 >= 0 || alpha2 >= 0 || alpha3 >= 0 || dt_ratio >= 0) {
-      const dem::DemParameters& p = sim.parameters();
-      sim.set_control_parameters(alpha1 >= 0 ? alpha1 : p.alpha1, alpha2 >= 0 ? alpha2 : p.alpha2,
-                                 alpha3 >= 0 ? alpha3 : p.alpha3, dt_ratio >= 0 ? dt_ratio : p.dt_ratio);
+    const dem::DemParameters& p = sim.parameters();
+    double a1 = p.alpha1, a2 = p.alpha2, a3 = p.alpha3, dt = p.dt_ratio;
+    if (damping != "state") {
+      const dem::DampingReading reading = dem::parse_damping_reading(damping, "--damping");
+      const dem::RelaxationTimes t = dem::paper_relaxation_times(reading);
+      a1 = t.alpha1;
+      a2 = t.alpha2;
+      a3 = t.alpha3;
     }
+    if (alpha1 >= 0) a1 = alpha1;
+    if (alpha2 >= 0) a2 = alpha2;
+    if (alpha3 >= 0) a3 = alpha3;
+    if (dt_ratio >= 0) {
+      dt = dt_ratio;
+    } else if (damping != "state") {
+      // The reading's step: a fixed fraction of t_s where the stiffness limits it ("rates"),
+      // else a fraction of the damping's stable limit for these polygons.
+      dem::DemParameters q = p;
+      q.alpha1 = a1;
+      q.alpha2 = a2;
+      q.alpha3 = a3;
+      dt = std::min(kRatesDtRatio, kTimesDtFraction * q.largest_stable_dt_ratio(sim.rotational_damping_factor()));
+    }
+    if (a1 != p.alpha1 || a2 != p.alpha2 || a3 != p.alpha3 || dt != p.dt_ratio)
+      sim.set_control_parameters(a1, a2, a3, dt);
     return sim;
   }
-  /// The overrides, for the fingerprints of cached runs.
+  /// The reading and overrides, for the fingerprints of cached runs.
   nlohmann::json control_json() const {
-    return {{"alpha1", alpha1}, {"alpha2", alpha2}, {"alpha3", alpha3}, {"dt_ratio", dt_ratio}};
+    return {{"damping", damping}, {"alpha1", alpha1}, {"alpha2", alpha2}, {"alpha3", alpha3}, {"dt_ratio", dt_ratio}};
   }
   std::filesystem::path state_file() const {
     if (state.empty())

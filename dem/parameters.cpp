@@ -8,6 +8,27 @@
 
 namespace soilprobe::dem {
 
+DampingReading parse_damping_reading(const std::string& text, const std::string& where) {
+  if (text == "rates") return DampingReading::rates;
+  if (text == "times") return DampingReading::times;
+  throw InputError(describe_bad_value(where, "damping",
+                                      "'rates' (the paper's alpha read as gamma t_s, adopted) or 'times' "
+                                      "(read as t/t_s)",
+                                      "'" + text + "'"));
+}
+
+const char* to_string(DampingReading reading) {
+  return reading == DampingReading::rates ? "rates" : "times";
+}
+
+RelaxationTimes paper_relaxation_times(DampingReading reading) {
+  // The numbers the paper prints (its "alpha2 = 0.1" is alpha1): alpha1 = 0.1, alpha2 = 0.5,
+  // alpha3 = 0.001.
+  constexpr double a1 = 0.1, a2 = 0.5, a3 = 0.001;
+  if (reading == DampingReading::times) return {a1, a2, a3};
+  return {1.0 / a1, 1.0 / a2, 1.0 / a3};
+}
+
 double DemParameters::t_s() const { return std::sqrt(rho * ell * ell / k_n); }
 double DemParameters::dt() const { return dt_ratio * t_s(); }
 

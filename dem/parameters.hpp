@@ -21,6 +21,27 @@
 
 namespace soilprobe::dem {
 
+/// How the paper's printed control parameters alpha1 = 0.1, alpha2 = 0.5, alpha3 = 0.001 are
+/// read (docs/design.md, "The damping constants"). This struct always stores relaxation
+/// times t/t_s; a reading turns the paper's three numbers into them.
+///  - rates (adopted): alpha = gamma t_s, a damping rate per t_s: t_n/t_s = 10, t_t/t_s = 2,
+///    t_b/t_s = 1000. Weakly damped contacts (damping ratio 0.05), walls without viscous drag;
+///    the viscous stress of a test is ~100x smaller than under `times`, and the step is
+///    limited by the contact stiffness, not by the damping.
+///  - times (literal): alpha = t/t_s: t_n/t_s = 0.1, t_t/t_s = 0.5, t_b/t_s = 0.001.
+///    Overdamped contacts; the wall damper needs dt < 1e-4 t_s for a stable explicit step.
+enum class DampingReading { rates, times };
+
+/// "rates" or "times" -> the reading; throws InputError naming `where` otherwise.
+DampingReading parse_damping_reading(const std::string& text, const std::string& where);
+const char* to_string(DampingReading reading);
+
+/// The paper's alpha1..alpha3 under `reading`, as relaxation times t/t_s.
+struct RelaxationTimes {
+  double alpha1, alpha2, alpha3;
+};
+RelaxationTimes paper_relaxation_times(DampingReading reading);
+
 struct DemParameters {
   // --- material parameters (paper, fitted to Hostun sand) --------------------------------
   double k_n = 160e6;   ///< normal contact stiffness [Pa]

@@ -47,3 +47,35 @@ QuasiStaticCheck compare_envelopes(const std::vector<ProbeResponse>& full,
 }
 
 }  // namespace soilprobe::dem
+
+namespace soilprobe::dem {
+
+nlohmann::json BiaxialRateCheck::to_json() const {
+  return {{"d_friction_angle_deg", d_friction_deg},
+          {"d_dilatancy_angle_deg", d_dilatancy_deg},
+          {"poisson_relative_change", poisson_relative},
+          {"curve_to_peak_relative_change", curve_relative_change},
+          {"tolerances",
+           {{"angles_deg", kAngleTolerance}, {"poisson_relative", kPoissonTolerance}, {"curve", kCurveTolerance}}},
+          {"passed", passed},
+          {"definition",
+           "the test at t0/2 (twice the strain rate) minus the test at t0; the curve (e, q/p) compared up to "
+           "the peak of the t0 test"}};
+}
+
+BiaxialRateCheck compare_biaxial_summaries(const BiaxialQuantities& full, const BiaxialQuantities& half,
+                                           double curve_relative_change) {
+  BiaxialRateCheck c;
+  c.d_friction_deg = half.friction_deg - full.friction_deg;
+  c.d_dilatancy_deg = half.dilatancy_deg - full.dilatancy_deg;
+  c.poisson_relative = (half.poisson - full.poisson) / std::abs(full.poisson);
+  c.curve_relative_change = curve_relative_change;
+  // NaN anywhere (a Poisson ratio of zero) fails the check.
+  c.passed = std::abs(c.d_friction_deg) <= BiaxialRateCheck::kAngleTolerance &&
+             std::abs(c.d_dilatancy_deg) <= BiaxialRateCheck::kAngleTolerance &&
+             std::abs(c.poisson_relative) <= BiaxialRateCheck::kPoissonTolerance &&
+             curve_relative_change <= BiaxialRateCheck::kCurveTolerance;
+  return c;
+}
+
+}  // namespace soilprobe::dem

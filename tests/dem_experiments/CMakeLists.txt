@@ -9,7 +9,7 @@
 # The limit stays at 30 min: 900 s timed out when the machine was shared.
 soilprobe_add_test(test_dem_experiments LABEL dem TIMEOUT 1800 FIXTURES_REQUIRED dem_cached_packings
   SOURCES test_packing_fixture.cpp test_rve.cpp test_campaign.cpp test_yield.cpp test_held_probe.cpp
-          test_run_checkpoint.cpp
+          test_run_checkpoint.cpp test_quasi_static.cpp
   LIBS soilprobe_dem)
 add_test(NAME CachedPackings.Build
          COMMAND test_dem_experiments --gtest_filter=CachedPackings.StandAtTheirStresses)
