@@ -483,13 +483,15 @@ void Simulation::step() {
   // One OpenMP parallel region per step: the team is started once and the phases are
   // separated by the implicit barriers of the work-sharing loops. The serial parts (walls,
   // broad phase, sums with a fixed order) run on one thread between them. Exceptions cannot
-  // leave a parallel region, so the workers only raise flags; the step throws after the
-  // region, naming the first culprit in a deterministic order.
+  // leave a parallel region (not even one of a single thread: the process would abort), so
+  // the workers only raise flags and the serial parts keep what they threw; the step throws
+  // after the region, naming the first culprit in a deterministic order.
   const int nthreads = threads_;
   StepFlags flags;
   evaluated_law_ = law_;
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
   step_phases(flags);
+  if (flags.error) std::rethrow_exception(flags.error);
   if (flags.too_deep.load()) report_deep_overlap();
   if (flags.bad_motion.load()) report_instability(max_step_displacement * params_.ell / dt());
   ++step_;
@@ -605,8 +607,9 @@ void Simulation::step_phases(StepFlags& flags) {
 
   // 2. Walls, predicted centroids, the broad phase if a particle left its skin, and the
   // centre of mass of the central gravity field (serial: fixed summation order).
+  // (The broad phase throws on a non-finite position: kept in flags.error, see StepFlags.)
 #pragma omp single
-  {
+  try {
     walls_.predict();
     for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk);
@@ -623,7 +626,12 @@ void Simulation::step_phases(StepFlags& flags) {
       }
       x_cm_ /= m_tot;
     }
+  } catch (...) {
+    flags.error = std::current_exception();
   }
+  // (After the barrier of the single every thread sees the same error: the team leaves the
+  // step together, before anything reads the slots a failed rebuild left half made.)
+  if (flags.error) return;
   const auto& r0 = particles_.r(0);
   const auto& r1 = particles_.r(1);
 
@@ -938,7 +946,11 @@ void Simulation::step_phases(StepFlags& flags) {
 
   // 6. Walls: reactions summed in particle order, then the stress or displacement program.
 #pragma omp single
-  advance_walls(wall_pos);
+  try {
+    advance_walls(wall_pos);
+  } catch (...) {
+    flags.error = std::current_exception();
+  }
 }
 
 void Simulation::make_apart_certificate(std::ptrdiff_t s) {

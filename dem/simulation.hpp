@@ -30,6 +30,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -289,6 +290,10 @@ class Simulation {
   struct StepFlags {
     std::atomic<bool> too_deep{false};    // an overlap beyond max_overlap_fraction
     std::atomic<bool> bad_motion{false};  // a non-finite force or a too fast particle
+    // What a serial part of the step (an `omp single`) threw: an exception must not leave
+    // the parallel region (it would end the process with SIGABRT), so it is kept here, the
+    // team leaves the step together and step() rethrows it after the region.
+    std::exception_ptr error;
   };
 
   void init_derived();

@@ -1,9 +1,12 @@
 #include "dem/state_file.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
@@ -128,6 +131,108 @@ AxisControl get_axis(Reader& r, const std::string& where) {
                     &c.period, &c.phase, &c.closing_speed})
     *v = r.get<double>();
   return c;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// A loaded value that must be finite; the message names the file and the field.
+void require_finite(double v, const std::string& where, const std::string& field) {
+  if (!std::isfinite(v))
+    throw InputError(where + ": " + field + " is not finite (" + num(v) + ")");
+}
+
+// The name of Gear derivative `order` of a degree of freedom called `position` (whose rate
+// is `velocity`): what a message calls the value that is wrong.
+std::string derivative_name(int order, const std::string& position, const std::string& velocity) {
+  if (order == 0) return position;
+  if (order == 1) return velocity;
+  return "Gear derivative " + std::to_string(order) + " of " + position;
+}
+
+// What the checksum cannot tell: a file written by a run that had already gone wrong (or
+// by another program) holds a valid checksum over NaN positions, a frame turned inside out
+// or a wall without mass. A Simulation made of it would fail at its first step deep inside
+// the broad phase, or run on with NaN; refused here instead, naming the file and the field.
+void validate_loaded_state(const SimulationState& s, const std::string& where) {
+  s.parameters.validate(where);
+  const std::size_t n = s.shapes.size();
+  if (n == 0) throw InputError(where + ": the state holds no particles (n = 0)");
+  for (std::size_t k = 0; k < n; ++k) {
+    const PolygonShape& sh = s.shapes[k];
+    for (std::size_t v = 0; v < sh.vertices.size(); ++v)
+      if (!sh.vertices[v].allFinite())
+        throw InputError(where + ": shape of particle " + std::to_string(k) + " vertex " +
+                         std::to_string(v) + " is not finite (" + num(sh.vertices[v].x()) + ", " +
+                         num(sh.vertices[v].y()) + ")");
+  }
+  for (const GearState* g : {&s.particles, &s.walls}) {
+    const char* what = g == &s.particles ? "particle" : "wall";
+    if (!(std::isfinite(g->dt()) && g->dt() > 0.0))
+      throw InputError(describe_bad_value(where, std::string(what) + " time step dt",
+                                          "a finite value > 0 [s]", num(g->dt())));
+  }
+  static const char* const kParticleDof[3][2] = {
+      {"position x", "velocity x"}, {"position y", "velocity y"}, {"angle", "angular velocity"}};
+  for (int order = 0; order < GearState::kOrder; ++order) {
+    const std::vector<double>& r = s.particles.r(order);
+    for (std::size_t i = 0; i < r.size(); ++i)
+      require_finite(r[i], where,
+                     "particle " + std::to_string(i / 3) + " " +
+                         derivative_name(order, kParticleDof[i % 3][0], kParticleDof[i % 3][1]));
+  }
+  static const char* const kWallName[4] = {"left", "right", "bottom", "top"};
+  for (int order = 0; order < GearState::kOrder; ++order)
+    for (std::size_t w = 0; w < 4; ++w)
+      require_finite(s.walls.r(order)[w], where,
+                     std::string(kWallName[w]) + " wall " + derivative_name(order, "position", "velocity"));
+  for (std::size_t w = 0; w < 4; ++w)
+    if (!(std::isfinite(s.wall_mass[w]) && s.wall_mass[w] > 0.0))
+      throw InputError(describe_bad_value(where, std::string(kWallName[w]) + " wall mass",
+                                          "a finite value > 0 [kg/m]", num(s.wall_mass[w])));
+  // (Without walls, as in an isolated system, their positions are never read.)
+  if (s.walls_enabled) {
+    for (const auto& [lo, hi] : {std::pair{kLeftWall, kRightWall}, std::pair{kBottomWall, kTopWall}}) {
+      const double x_lo = s.walls.position(static_cast<std::size_t>(lo));
+      const double x_hi = s.walls.position(static_cast<std::size_t>(hi));
+      if (!(x_lo < x_hi))
+        throw InputError(where + ": wall order: the " + kWallName[lo] + " wall at " + num(x_lo) + ", the " +
+                         kWallName[hi] + " wall at " + num(x_hi) + " (expected " + kWallName[lo] + " < " +
+                         kWallName[hi] + ")");
+    }
+  }
+  for (std::size_t a = 0; a < 2; ++a) {
+    const AxisControl& c = s.axis[a];
+    const std::string axis = a == 0 ? "x axis control " : "y axis control ";
+    const std::pair<const char*, double> fields[] = {
+        {"sigma_from", c.sigma_from}, {"sigma_to", c.sigma_to}, {"t_begin", c.t_begin},
+        {"ramp_time", c.ramp_time},   {"amplitude", c.amplitude}, {"period", c.period},
+        {"phase", c.phase},           {"closing_speed", c.closing_speed}};
+    for (const auto& [name, v] : fields) require_finite(v, where, axis + name);
+    if (c.ramp_time < 0 || c.period < 0)
+      throw InputError(where + ": " + axis + "ramp_time and period must be >= 0 (got " +
+                       num(c.ramp_time) + ", " + num(c.period) + ")");
+  }
+  if (!(std::isfinite(s.gravity) && s.gravity >= 0.0))
+    throw InputError(describe_bad_value(where, "central gravity g_c", "a finite value >= 0 [1/s^2]",
+                                        num(s.gravity)));
+  require_finite(s.body_acceleration.x(), where, "body acceleration x");
+  require_finite(s.body_acceleration.y(), where, "body acceleration y");
+  if (s.fixed.size() != n)
+    throw InputError(where + ": state file is inconsistent (" + std::to_string(s.fixed.size()) +
+                     " fixed flags for " + std::to_string(n) + " particles)");
+  require_finite(s.time, where, "time");
+  if (s.step < 0) throw InputError(where + ": step count " + std::to_string(s.step) + " is negative");
+  for (const ContactSpring& sp : s.springs) {
+    if (sp.i < 0 || sp.j <= sp.i || sp.j >= static_cast<int>(n))
+      throw InputError(where + ": contact spring (" + std::to_string(sp.i) + ", " + std::to_string(sp.j) +
+                       ") does not name two particles i < j of " + std::to_string(n));
+    require_finite(sp.xi, where,
+                   "contact spring (" + std::to_string(sp.i) + ", " + std::to_string(sp.j) + ") xi");
+  }
 }
 
 }  // namespace
@@ -257,6 +362,7 @@ SimulationState deserialize_state(std::string_view bytes, const std::string& whe
     }
   }
   if (!r.done()) throw InputError(where + ": state file has trailing bytes in its payload");
+  validate_loaded_state(s, where);
   return s;
 }
 

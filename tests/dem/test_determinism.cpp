@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -292,6 +293,96 @@ TEST(StateFile, AFailedRunLeavesTheLastGoodCheckpoint) {
       ComputationError);
   // The file on disk is a complete, loadable state.
   EXPECT_NO_THROW(load_state(d / "run.state"));
+}
+
+// A position that is not finite makes the broad phase throw inside the step's parallel
+// region; the step must rethrow it after the region as a ComputationError (exit code 3), on
+// one thread and on two, not end the process with SIGABRT.
+TEST(StateFile, ANonFiniteMotionInAStepIsAComputationErrorNotACrash) {
+  const SimulationState good = falling_assembly(5).state();
+  for (int threads : {1, 2}) {
+    SimulationState nan_position = good;
+    nan_position.particles.r(0)[0] = std::nan("");
+    Simulation a(nan_position);
+    a.set_threads(threads);
+    EXPECT_THROW(a.step(), ComputationError) << threads << " thread(s)";
+    SimulationState infinite_velocity = good;
+    infinite_velocity.particles.r(1)[3 * 2 + 1] = std::numeric_limits<double>::infinity();
+    Simulation b(infinite_velocity);
+    b.set_threads(threads);
+    try {
+      b.step();
+      FAIL() << "an infinite velocity went through a step on " << threads << " thread(s)";
+    } catch (const ComputationError& e) {
+      EXPECT_NE(std::string(e.what()).find("particle 2"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A state file whose checksum is right but whose values are not (written by a run that had
+// already gone wrong, or by another program) is refused at loading, naming file and field.
+TEST(StateFile, LoadedValuesAreValidatedAfterTheChecksum) {
+  const SimulationState good = falling_assembly(6).state();
+  EXPECT_NO_THROW(deserialize_state(serialize_state(good), "good.state"));
+  auto refusal = [](const SimulationState& s) -> std::string {
+    try {
+      deserialize_state(serialize_state(s), "state.bin");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  SimulationState s = good;
+  s.particles.r(0)[0] = nan;
+  EXPECT_EQ(refusal(s), "state.bin: particle 0 position x is not finite (nan)");
+  s = good;
+  s.particles.r(1)[3 * 4 + 1] = -inf;
+  EXPECT_EQ(refusal(s), "state.bin: particle 4 velocity y is not finite (-inf)");
+  s = good;
+  s.particles.r(0)[3 * 1 + 2] = inf;
+  EXPECT_EQ(refusal(s), "state.bin: particle 1 angle is not finite (inf)");
+  s = good;
+  s.particles.r(3)[0] = nan;
+  EXPECT_NE(refusal(s).find("particle 0 Gear derivative 3 of position x"), std::string::npos) << refusal(s);
+  s = good;
+  s.walls.r(0)[kTopWall] = nan;
+  EXPECT_EQ(refusal(s), "state.bin: top wall position is not finite (nan)");
+  s = good;
+  s.walls.r(0)[kRightWall] = s.walls.r(0)[kLeftWall] - 1e-3;
+  EXPECT_NE(refusal(s).find("state.bin: wall order: the left wall"), std::string::npos) << refusal(s);
+  s = good;
+  s.wall_mass[kBottomWall] = 0.0;
+  EXPECT_NE(refusal(s).find("bottom wall mass"), std::string::npos) << refusal(s);
+  s = good;
+  s.time = inf;
+  EXPECT_EQ(refusal(s), "state.bin: time is not finite (inf)");
+  s = good;
+  s.particles = GearState(s.particles.size(), 0.0);
+  EXPECT_NE(refusal(s).find("particle time step dt"), std::string::npos) << refusal(s);
+  s = good;
+  s.shapes.clear();
+  s.particles = GearState(0, good.particles.dt());
+  s.fixed.clear();
+  s.springs.clear();
+  EXPECT_NE(refusal(s).find("no particles"), std::string::npos) << refusal(s);
+  s = good;
+  s.parameters.k_n = nan;
+  EXPECT_NE(refusal(s).find("k_n"), std::string::npos) << refusal(s);
+  EXPECT_NE(refusal(s).find("state.bin"), std::string::npos) << refusal(s);
+  // Through the file too (load_state names the path).
+  const fs::path d = temp_dir("nan_state");
+  s = good;
+  s.particles.r(0)[0] = nan;
+  save_state(s, d / "state.bin");
+  try {
+    load_state(d / "state.bin");
+    FAIL() << "a NaN position was loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((d / "state.bin").string() + ": particle 0 position x"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(VtkOutput, ListsEveryPolygonAndContact) {
