@@ -1,7 +1,11 @@
 #include "common/cli.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <toml++/toml.h>
@@ -38,10 +42,10 @@ std::string type_name() {
   if constexpr (std::is_same_v<T, bool>) return "a boolean";
   else if constexpr (std::is_integral_v<T> && std::is_unsigned_v<T>) return "a non-negative integer";
   else if constexpr (std::is_integral_v<T>) return "an integer";
-  else if constexpr (std::is_floating_point_v<T>) return "a number";
+  else if constexpr (std::is_floating_point_v<T>) return "a finite number";
   else if constexpr (std::is_same_v<T, std::string>) return "a string";
   else if constexpr (std::is_same_v<T, std::vector<std::string>>) return "an array of strings";
-  else return "an array of numbers";
+  else return "an array of finite numbers";
 }
 
 template <class T>
@@ -75,7 +79,11 @@ std::optional<T> node_value(const toml::node& n) {
       return static_cast<T>(v);
     }
   } else if constexpr (std::is_floating_point_v<T>) {
-    if (auto f = n.as_floating_point()) return static_cast<T>(f->get());
+    // (TOML spells nan and inf; no option means either.)
+    if (auto f = n.as_floating_point()) {
+      if (!std::isfinite(f->get())) return std::nullopt;
+      return static_cast<T>(f->get());
+    }
     if (auto i = n.as_integer()) return static_cast<T>(i->get());
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (auto s = n.as_string()) return s->get();
@@ -92,7 +100,7 @@ std::optional<T> node_value(const toml::node& n) {
     if (auto a = n.as_array()) {
       T out;
       for (const auto& e : *a) {
-        if (auto f = e.as_floating_point()) out.push_back(f->get());
+        if (auto f = e.as_floating_point(); f && std::isfinite(f->get())) out.push_back(f->get());
         else if (auto i = e.as_integer()) out.push_back(static_cast<double>(i->get()));
         else return std::nullopt;
       }
@@ -101,6 +109,102 @@ std::optional<T> node_value(const toml::node& n) {
   }
   return std::nullopt;
 }
+
+// The command line's numbers, read strictly. CLI11 reads them with strtod/strtoull, which
+// take "nan" and "inf" (that no range check refuses: NaN compares false), wrap "-1" to the
+// largest unsigned value, saturate an unsigned value beyond 2^64 - 1 to it, and read "010"
+// as octal; an option means none of these. Blanks around the number are allowed.
+std::string trim_blanks(const std::string& text) {
+  const auto b = text.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return text.substr(b, text.find_last_not_of(" \t") - b + 1);
+}
+
+enum class NumberRead { ok, not_a_number, out_of_range };
+
+// Parses the whole of `text` as a decimal integer (T integral) or a finite number (T double).
+template <class T>
+NumberRead read_number(const std::string& text, T& out) {
+  const std::string t = trim_blanks(text);
+  if (t.empty()) return NumberRead::not_a_number;
+  if constexpr (std::is_integral_v<T>) {
+    const char* b = t.data();
+    const char* e = t.data() + t.size();
+    if (*b == '+' && ++b != e && *b == '-') return NumberRead::not_a_number;  // (from_chars takes no '+')
+    if (b == e || (*b == '-' && std::is_unsigned_v<T>)) return NumberRead::not_a_number;
+    const auto [end, ec] = std::from_chars(b, e, out, 10);
+    if (end != e) return NumberRead::not_a_number;
+    if (ec == std::errc::result_out_of_range) return NumberRead::out_of_range;
+    return ec == std::errc() ? NumberRead::ok : NumberRead::not_a_number;
+  } else {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size()) return NumberRead::not_a_number;
+    if (!std::isfinite(v)) return errno == ERANGE ? NumberRead::out_of_range : NumberRead::not_a_number;
+    out = static_cast<T>(v);
+    return NumberRead::ok;
+  }
+}
+
+// What a number option or list item must be: "expected EXPECTED, got 'TEXT'" (and why), or
+// "" if `text` is one. A value that reads is also put back in plain decimal (an integer) so
+// that CLI11's own conversion, which comes after, reads the same value.
+template <class T>
+std::string check_number(std::string& text, const std::string& expected, const std::optional<T>& min,
+                         const std::optional<T>& max) {
+  T v{};
+  const NumberRead r = read_number(text, v);
+  if (r == NumberRead::out_of_range) {
+    std::string limits;
+    if constexpr (std::is_integral_v<T>)
+      limits = ", beyond [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+               std::to_string(std::numeric_limits<T>::max()) + "]";
+    return "expected " + expected + ", got '" + text + "' (out of range" + limits + ")";
+  }
+  if (r != NumberRead::ok) return "expected " + expected + ", got '" + text + "'";
+  if ((min && v < *min) || (max && v > *max)) return "expected " + expected + ", got '" + text + "'";
+  if constexpr (std::is_integral_v<T>) text = std::to_string(v);
+  return "";
+}
+
+template <class T>
+CLI::Validator strict_number(const std::string& expected, std::optional<T> min, std::optional<T> max) {
+  // (No description: the help text stays as CLI11 and CLI::Range make it.)
+  return CLI::Validator([expected, min, max](std::string& text) { return check_number<T>(text, expected, min, max); },
+                        "");
+}
+
+// A list option's items: every value given (`--steps 0.4 0.2`), each split at commas
+// (`--steps 0.4,0.2`). Split here and not by CLI11's delimiter, which drops empty items
+// without a word: "0.4,,0.1" is a typo, not the list 0.4, 0.1.
+template <class T>
+T read_list(const CLI::results_t& results, const std::string& option) {
+  using Item = typename T::value_type;
+  T out;
+  for (const std::string& value : results) {
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = value.find(',', start);
+      std::string item = value.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (trim_blanks(item).empty())
+        throw CLI::ValidationError(option, "empty item in the comma-separated list '" + value + "'");
+      if constexpr (std::is_same_v<Item, std::string>) {
+        out.push_back(item);
+      } else {
+        const std::string error = check_number<Item>(item, type_name<Item>(), std::nullopt, std::nullopt);
+        if (!error.empty()) throw CLI::ValidationError(option, "list item: " + error);
+        out.push_back(std::strtod(trim_blanks(item).c_str(), nullptr));
+      }
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  return out;
+}
+
+template <class T>
+constexpr bool is_list_v = std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>;
 
 std::vector<CommandFactory>& factories() {
   static std::vector<CommandFactory> f;
@@ -112,12 +216,20 @@ std::vector<CommandFactory>& factories() {
 struct CommandOptions::Binding {
   std::string name;  // normalized
   CLI::Option* opt = nullptr;
+  bool list = false;  // a std::vector option, split by read_list
   std::function<void(const toml::node&, const std::string& where)> set_from_toml;
   std::function<nlohmann::json()> value;
 };
 
 CommandOptions::CommandOptions(CLI::App& app, std::string command)
-    : app_(app), command_(std::move(command)) {}
+    : app_(app), command_(std::move(command)) {
+  // A command may still ask CLI11 to split a list at commas (`->delimiter(',')`); undone
+  // before its arguments are parsed, as read_list splits them (and refuses empty items).
+  app_.preparse_callback([this](std::size_t) {
+    for (const auto& b : bindings_)
+      if (b->list) b->opt->delimiter('\0');
+  });
+}
 CommandOptions::~CommandOptions() = default;
 
 template <class T>
@@ -145,16 +257,35 @@ CommandOptions::Binding& CommandOptions::bind(const std::string& name, T& target
 
 template <class T>
 CLI::Option* CommandOptions::add(const std::string& name, T& target, const std::string& help) {
-  CLI::Option* opt = app_.add_option("--" + name, target, help)->capture_default_str();
-  bind<T>(name, target, opt, std::nullopt, std::nullopt);
+  CLI::Option* opt = nullptr;
+  if constexpr (is_list_v<T>) {
+    const std::string option = "--" + name;
+    T* ptr = &target;
+    auto read = [ptr, option](const CLI::results_t& results) {
+      *ptr = read_list<T>(results, option);
+      return true;
+    };
+    opt = app_.add_option(option, read, help, false, [ptr] { return CLI::detail::to_string(*ptr); });
+    opt->type_name(CLI::detail::type_name<typename T::value_type>())
+        ->type_size(1)
+        ->expected(CLI::detail::expected_max_vector_size)
+        ->capture_default_str();
+  } else {
+    opt = app_.add_option("--" + name, target, help)->capture_default_str();
+    if constexpr (std::is_arithmetic_v<T>)
+      opt->transform(strict_number<T>(type_name<T>(), std::nullopt, std::nullopt));
+  }
+  bind<T>(name, target, opt, std::nullopt, std::nullopt).list = is_list_v<T>;
   return opt;
 }
 
 template <class T>
 CLI::Option* CommandOptions::add(const std::string& name, T& target, const std::string& help,
                                  T min, T max) {
+  // (CLI::Range for the help text; strict_number, which runs first, for NaN, which passes it.)
   CLI::Option* opt =
       app_.add_option("--" + name, target, help)->capture_default_str()->check(CLI::Range(min, max));
+  opt->transform(strict_number<T>(type_name<T>() + range_text<T>(min, max), min, max));
   bind<T>(name, target, opt, min, max);
   return opt;
 }

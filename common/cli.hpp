@@ -41,7 +41,11 @@ class CommandOptions {
 
   /// --name VALUE, bound to `target` (whose current value is the default).
   /// Supported T: int, long, unsigned long, double, std::string, std::vector<double>,
-  /// std::vector<std::string>.
+  /// std::vector<std::string>. Numbers are read whole and strictly, on the command line and
+  /// in the file: an integer in decimal within its type (no wrapping of "-1" or of values
+  /// beyond it), a double finite (no nan, no inf). A std::vector takes several values, each
+  /// of them comma-separated items (`--steps 0.4,0.2` or `--steps 0.4 0.2`); an empty item
+  /// is an error.
   template <class T>
   CLI::Option* add(const std::string& name, T& target, const std::string& help);
   /// As add(), with an inclusive range that both the command line and the file must obey.

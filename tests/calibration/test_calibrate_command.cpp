@@ -235,3 +235,20 @@ TEST(CalibrateCommand, NothingToFitIsAnError) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--envelope"), std::string::npos) << r.output;
 }
+
+// `--tolerance nan` passed its range check [0, 1] (NaN compares false) and params.json got
+// "tolerance": null with exit code 0.
+TEST(CalibrateCommand, ANanToleranceIsRefusedByName) {
+  const fs::path dir = temp_dir("nan_tolerance");
+  CsvTable t({schema::col::step, schema::col::delta_eps});
+  for (double s : {0.4, 0.2, 0.1, 0.05}) t.add_row({s * 640e3, 1e-4 * s});
+  t.write(dir / "stairs.csv", Provenance{});
+  const std::string args = "calibrate --stairs " + (dir / "stairs.csv").string() + " --out " + (dir / "out").string();
+  ASSERT_EQ(run(args).code, 0);
+  fs::remove_all(dir / "out");
+  const Result r = run(args + " --tolerance nan");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("--tolerance"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("finite"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}

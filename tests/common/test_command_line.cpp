@@ -90,6 +90,29 @@ TEST(CommandLine, AConfigValueOutOfRangeExitsWithCodeTwo) {
   EXPECT_NE(r.output.find("key 'n'"), std::string::npos) << r.output;
 }
 
+// `--seed=-1` and `--seed 18446744073709551616` were both the seed 2^64 - 1 (strtoull wraps
+// and saturates): refused, named, and no sample is made.
+TEST(CommandLine, ANegativeOrTooLargeSeedIsRefused) {
+  const auto dir = std::filesystem::temp_directory_path() / "soilprobe_cli_seed";
+  std::filesystem::remove_all(dir);
+  for (const std::string seed : {"--seed=-1", "--seed 18446744073709551616", "--seed 1e3"}) {
+    const Result r = run("sample --n 9 " + seed + " --out " + dir.string());
+    EXPECT_NE(r.code, 0) << seed << ": " << r.output;
+    EXPECT_NE(r.output.find("--seed"), std::string::npos) << seed << ": " << r.output;
+    EXPECT_NE(r.output.find("non-negative integer"), std::string::npos) << seed << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir)) << seed << " made a sample";
+  }
+}
+
+// A NaN in a configuration file is refused like a value out of range (exit code 2).
+TEST(CommandLine, ANanInAConfigFileExitsWithCodeTwo) {
+  const std::string cfg = temp_file("nan.toml", "[sample]\nvoid_ratio = nan\n");
+  const Result r = run("sample --config " + cfg + " --out /tmp/soilprobe_cli_out");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("key 'void-ratio'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("finite"), std::string::npos) << r.output;
+}
+
 TEST(CommandLine, ABadLogLevelIsNamed) {
   const Result r = run("--log-level loud sample --out /tmp/soilprobe_cli_out");
   EXPECT_NE(r.code, 0);

@@ -143,6 +143,93 @@ TEST(Config, TheCommandLineRangeIsCheckedToo) {
   EXPECT_THROW(g.parse({"sample", "--n", "abc"}), CLI::ParseError);
 }
 
+// NaN compares false with both ends of a range, so a range check alone lets it through;
+// and no option means infinity. Refused on the command line and in the file, named.
+TEST(Config, NanAndInfinityAreRefusedOnTheCommandLineAndInTheFile) {
+  for (const char* bad : {"nan", "NaN", "-nan", "inf", "-inf", "infinity", "1e999"}) {
+    Fixture f;
+    try {
+      f.parse({"sample", std::string("--void-ratio=") + bad});
+      FAIL() << "--void-ratio " << bad << " was accepted: " << f.ratio;
+    } catch (const CLI::ValidationError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("--void-ratio"), std::string::npos) << m;
+      EXPECT_NE(m.find("expected a finite number in [0, 1]"), std::string::npos) << m;
+    }
+    Fixture g;
+    EXPECT_THROW(g.parse({"sample", std::string("--list=1,") + bad}), CLI::ValidationError) << bad;
+  }
+  Fixture f;
+  f.parse({"sample", "--void-ratio", "0.5", "--list", "1,2.5", "3"});
+  EXPECT_DOUBLE_EQ(f.ratio, 0.5);
+  EXPECT_EQ(f.list, (std::vector<double>{1.0, 2.5, 3.0}));
+  Fixture g;
+  g.parse({"sample"});
+  for (const char* text : {"void_ratio = nan\n", "void_ratio = inf\n", "void_ratio = -inf\n"}) {
+    const std::string m = error_of(g, text);
+    EXPECT_NE(m.find("key 'void-ratio'"), std::string::npos) << text << m;
+    EXPECT_NE(m.find("expected a finite number in [0, 1]"), std::string::npos) << m;
+  }
+  EXPECT_NE(error_of(g, "list = [1.0, nan]\n").find("an array of finite numbers"), std::string::npos);
+  EXPECT_DOUBLE_EQ(g.ratio, 0.22);  // unchanged
+}
+
+// strtoull reads "-1" as 2^64 - 1 and saturates 2^64 to it: both would be the seed
+// 18446744073709551615 without a word.
+TEST(Config, IntegersAreReadWholeAndWithinTheirType) {
+  auto refusal = [](const std::vector<std::string>& args) -> std::string {
+    Fixture f;
+    try {
+      f.parse(args);
+    } catch (const CLI::ParseError& e) {
+      return e.what();
+    }
+    return "(accepted: seed " + std::to_string(f.seed) + ", n " + std::to_string(f.n) + ")";
+  };
+  std::string m = refusal({"sample", "--seed=-1"});
+  EXPECT_NE(m.find("--seed"), std::string::npos) << m;
+  EXPECT_NE(m.find("non-negative integer"), std::string::npos) << m;
+  m = refusal({"sample", "--seed", "18446744073709551616"});
+  EXPECT_NE(m.find("--seed"), std::string::npos) << m;
+  EXPECT_NE(m.find("out of range"), std::string::npos) << m;
+  EXPECT_NE(refusal({"sample", "--seed", "1.5"}).find("--seed"), std::string::npos);
+  EXPECT_NE(refusal({"sample", "--seed", "12abc"}).find("--seed"), std::string::npos);
+  EXPECT_NE(refusal({"sample", "--n", "99999999999999999999"}).find("--n"), std::string::npos);
+  EXPECT_NE(refusal({"sample", "--n", "-5"}).find("--n"), std::string::npos);
+  Fixture f;
+  f.parse({"sample", "--seed", "18446744073709551615", "--n", "010"});
+  EXPECT_EQ(f.seed, 18446744073709551615ul);
+  EXPECT_EQ(f.n, 10);  // decimal, not octal 8
+}
+
+// CLI11 drops the empty items of a delimited list without a word: "1,,2" is a typo.
+TEST(Config, EmptyListItemsAreRefused) {
+  for (const char* bad : {"1,,2", "1,", ",1", ","}) {
+    Fixture f;
+    try {
+      f.parse({"sample", "--list", bad});
+      FAIL() << "--list " << bad << " was accepted";
+    } catch (const CLI::ValidationError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("--list"), std::string::npos) << m;
+      EXPECT_NE(m.find("empty item"), std::string::npos) << m;
+    }
+  }
+  Fixture f;
+  EXPECT_THROW(f.parse({"sample", "--names", "a,,b"}), CLI::ValidationError);
+  // Also where a command asks CLI11 to split at commas (`->delimiter(',')`, as `run` does).
+  Fixture g;
+  std::vector<double> more;
+  g.opts.add("more", more, "a list with CLI11's delimiter")->delimiter(',');
+  EXPECT_THROW(g.parse({"sample", "--more", "0.4,,0.1"}), CLI::ValidationError);
+  Fixture h;
+  std::vector<double> ok;
+  h.opts.add("more", ok, "a list with CLI11's delimiter")->delimiter(',');
+  h.parse({"sample", "--more", "0.4,0.1", "--names", "a,b"});
+  EXPECT_EQ(ok, (std::vector<double>{0.4, 0.1}));
+  EXPECT_EQ(h.names, (std::vector<std::string>{"a", "b"}));
+}
+
 // What a subcommand reads of a file: its digest sees the top-level keys and the command's
 // own table, in any order and layout, and nothing else.
 TEST(ConfigDigest, SeesTheTopLevelKeysAndTheCommandTableOnly) {

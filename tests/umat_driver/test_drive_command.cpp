@@ -129,3 +129,20 @@ TEST(DriveCommand, BadInputExitsWithCode2AndNamesTheCulprit) {
   EXPECT_NE(err.find("program"), std::string::npos) << err;
   fs::remove_all(d);
 }
+
+// NaN passes every range check (it compares false): `--void-ratio nan` ran and wrote nan
+// into biaxial.csv with exit code 0. Refused now, named, before anything is written.
+TEST(DriveCommand, NanAndInfinityAreRefusedByName) {
+  for (const std::string bad : {"--void-ratio nan", "--lateral inf", "--axial-strain 1e999", "--p nan",
+                                "--q nan", "--steps 0.4,nan"}) {
+    const fs::path d = out_dir("nan");
+    std::string err;
+    const std::string program = bad.find("steps") != std::string::npos ? " stairs"
+                                : bad.find("--p") == 0 || bad.find("--q") == 0 ? " probe" : " biaxial";
+    EXPECT_NE(run("drive --material elastic " + bad + " --out " + d.string() + program, &err), 0) << bad;
+    EXPECT_NE(err.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << err;
+    EXPECT_NE(err.find("finite"), std::string::npos) << bad << ": " << err;
+    EXPECT_FALSE(fs::exists(d / schema::kSummaryJson)) << bad;
+    fs::remove_all(d);
+  }
+}
