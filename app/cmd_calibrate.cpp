@@ -42,15 +42,23 @@ namespace fs = std::filesystem;
 using namespace soilprobe;
 using namespace soilprobe::calibration;
 
-std::vector<std::string> split_list(const std::string& text) {
+// The items of the comma-separated list `text` of --option, trimmed; none if `text` is
+// blank. An empty item (`a.csv,,b.csv`, a trailing comma) is refused: it is a typo, and
+// skipping it would fit fewer files than the user named.
+std::vector<std::string> split_list(const std::string& text, const std::string& option) {
   std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  if (text.find_first_not_of(" \t") == std::string::npos) return out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const auto b = item.find_first_not_of(" \t");
-    if (b == std::string::npos) continue;
-    const auto e = item.find_last_not_of(" \t");
-    out.push_back(item.substr(b, e - b + 1));
+    if (b == std::string::npos)
+      throw InputError("--" + option + " '" + text + "': an empty item in the comma-separated list "
+                       "(expected ITEM,ITEM,...)");
+    out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
   }
   return out;
 }
@@ -80,7 +88,7 @@ constitutive::MaterialInfo umat_law(const std::string& law, const std::string& s
   if (c > 2 && !parts[c].empty() && parts[c].find_first_not_of("0123456789") == std::string::npos) --c;
   info.cmname_prefix = parts[c];
   info.description = "user UMAT " + law;
-  for (const auto& item : split_list(spec)) {
+  for (const auto& item : split_list(spec, "umat-props")) {
     const auto eq = item.find('=');
     std::vector<std::string> v;
     if (eq != std::string::npos) {
@@ -143,8 +151,8 @@ class CalibrateCommand final : public cli::Command {
   int run(const cli::CommandContext& ctx) override {
     Provenance prov = ctx.provenance();
     ParamsFile params;
-    const auto envelope_files = split_list(envelope_);
-    const auto biaxial_files = split_list(biaxial_);
+    const auto envelope_files = split_list(envelope_, "envelope");
+    const auto biaxial_files = split_list(biaxial_, "biaxial");
     if (envelope_files.empty() && biaxial_files.empty() && stairs_.empty() && yield_.empty())
       throw InputError("calibrate: nothing to fit; expected --envelope, --biaxial, --stairs or --yield");
 
@@ -247,7 +255,7 @@ class CalibrateCommand final : public cli::Command {
       std::exception_ptr error;
     };
     std::vector<LawTask> tasks;
-    for (const auto& law : split_list(laws_)) {
+    for (const auto& law : split_list(laws_, "laws")) {
       LawTask task;
       task.law = law;
       task.user_umat = law.rfind("umat:", 0) == 0;
@@ -255,7 +263,7 @@ class CalibrateCommand final : public cli::Command {
       // A file name for the fit table: a UMAT's law name holds a path.
       task.tag = task.user_umat ? "umat_" + task.info.cmname_prefix : law;
       LawCalibrationOptions& o = task.options;
-      o.fit = split_list(fit_);
+      o.fit = split_list(fit_, "fit");
       o.global_evaluations = global_evaluations_;
       o.probe_increments = probe_increments_;
       o.biaxial_increments = biaxial_increments_;

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -60,6 +61,41 @@ void CsvTable::write(const std::filesystem::path& path, const Provenance& proven
   write_file_atomic(path, to_string(&provenance));
 }
 
+namespace {
+
+// The fields of one CSV line, split at every comma (an empty field, as from "1,,2" or a
+// trailing comma, is a field too: std::getline would drop the last one).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+// A field as a number: the whole field, blanks around it allowed. strtod alone would read
+// "0.000166xyz" as 0.000166. (nan and inf are read: soilprobe writes them where a result
+// is undefined.)
+bool parse_field(const std::string& field, double& v) {
+  const auto b = field.find_first_not_of(" \t");
+  if (b == std::string::npos) return false;
+  const std::string t = field.substr(b, field.find_last_not_of(" \t") - b + 1);
+  char* end = nullptr;
+  v = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size();
+}
+
+// A line without its line ending: a file written on Windows ends its lines in "\r\n".
+std::string without_cr(std::string line) {
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return line;
+}
+
+}  // namespace
+
 CsvTable CsvTable::read(const std::filesystem::path& path) {
   std::istringstream in(read_file(path));
   std::string line;
@@ -67,35 +103,30 @@ CsvTable CsvTable::read(const std::filesystem::path& path) {
   std::vector<std::string> header;
   while (std::getline(in, line)) {
     ++lineno;
+    line = without_cr(line);
     if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) header.push_back(cell);
+    header = csv_fields(line);
     break;
   }
   if (header.empty()) throw InputError(path.string() + ": no header row");
   CsvTable t(header);
   std::vector<double> row;
+  std::size_t data_row = 0;
   while (std::getline(in, line)) {
     ++lineno;
+    line = without_cr(line);
     if (line.empty() || line[0] == '#') continue;
-    row.clear();
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) {
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str()) {
-        throw InputError(path.string() + ":" + std::to_string(lineno) + ": column '" +
-                         header[std::min(row.size(), header.size() - 1)] +
-                         "': expected a number, got '" + cell + "'");
-      }
-      row.push_back(v);
+    ++data_row;
+    const std::string where = path.string() + ":" + std::to_string(lineno) + ": row " + std::to_string(data_row);
+    const std::vector<std::string> fields = csv_fields(line);
+    if (fields.size() != header.size()) {
+      throw InputError(where + ": expected " + std::to_string(header.size()) + " values, got " +
+                       std::to_string(fields.size()));
     }
-    if (row.size() != header.size()) {
-      throw InputError(path.string() + ":" + std::to_string(lineno) + ": expected " +
-                       std::to_string(header.size()) + " values, got " +
-                       std::to_string(row.size()));
+    row.resize(fields.size());
+    for (std::size_t c = 0; c < fields.size(); ++c) {
+      if (!parse_field(fields[c], row[c]))
+        throw InputError(where + ", column '" + header[c] + "': expected a number, got '" + fields[c] + "'");
     }
     t.add_row(row);
   }

@@ -252,3 +252,32 @@ TEST(CalibrateCommand, ANanToleranceIsRefusedByName) {
   EXPECT_NE(r.output.find("finite"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
 }
+
+// An empty item in a list of files was skipped: fewer files fitted than the user named.
+TEST(CalibrateCommand, AnEmptyListItemIsNamed) {
+  const fs::path dir = temp_dir("empty_item");
+  const fs::path env = write_envelope(dir, "ep2z", 160e3, 64e3, 12);
+  for (const std::string& list : {env.string() + ",," + env.string(), env.string() + ","}) {
+    const Result r = run("calibrate --envelope " + list + " --out " + (dir / "out").string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("--envelope"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("empty item"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+  }
+}
+
+// A CSV number with trailing garbage was read as its numeric prefix.
+TEST(CalibrateCommand, ACsvNumberWithTrailingGarbageIsNamed) {
+  const fs::path dir = temp_dir("garbage");
+  const fs::path env = write_envelope(dir, "ep2z", 160e3, 64e3, 12);
+  std::string text = read_file(env);
+  text.insert(text.size() - 1, "xyz");  // the last field of the last row
+  write_file_atomic(dir / "bad.csv", text);
+  const Result r = run("calibrate --envelope " + (dir / "bad.csv").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.csv:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("xyz'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("column 'dgamma'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}
+

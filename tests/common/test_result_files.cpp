@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
@@ -100,6 +102,45 @@ TEST(CsvTable, ABadCellNamesFileLineAndColumn) {
     EXPECT_NE(m.find("bad.csv:3"), std::string::npos) << m;
     EXPECT_NE(m.find("'b'"), std::string::npos) << m;
   }
+}
+
+// A field is a number as a whole or not at all: strtod alone reads the prefix of
+// "0.000166xyz"; an empty field (",,", a trailing comma) is not a number either.
+TEST(CsvTable, TrailingGarbageAndEmptyFieldsAreRefused) {
+  const fs::path d = temp_dir("csvstrict");
+  auto error_of = [&](const std::string& text) -> std::string {
+    write_file_atomic(d / "t.csv", text);
+    try {
+      CsvTable::read(d / "t.csv");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const std::string garbage = error_of("# provenance: {}\ntheta_deg,de\n0,1e-4\n10,0.000166xyz\n");
+  EXPECT_NE(garbage.find("t.csv:4: row 2, column 'de'"), std::string::npos) << garbage;
+  EXPECT_NE(garbage.find("'0.000166xyz'"), std::string::npos) << garbage;
+  EXPECT_NE(error_of("a,b\n1,\n").find("row 1, column 'b'"), std::string::npos);
+  EXPECT_NE(error_of("a,b\n1,2,\n").find("expected 2 values, got 3"), std::string::npos);
+  EXPECT_NE(error_of("a,b\n1e5e,2\n").find("column 'a'"), std::string::npos);
+  // What soilprobe writes for an undefined result, and blanks around a number, still read.
+  write_file_atomic(d / "ok.csv", "a,b\nnan, 2 \n-inf,3\n");
+  const CsvTable ok = CsvTable::read(d / "ok.csv");
+  ASSERT_EQ(ok.rows(), 2u);
+  EXPECT_TRUE(std::isnan(ok.at(0, 0)));
+  EXPECT_EQ(ok.at(0, 1), 2.0);
+  EXPECT_EQ(ok.at(1, 0), -std::numeric_limits<double>::infinity());
+}
+
+// A file saved on Windows ends its lines in CRLF: the last column keeps its name and the
+// last field of each row reads.
+TEST(CsvTable, CrlfLineEndingsRead) {
+  const fs::path d = temp_dir("csvcrlf");
+  write_file_atomic(d / "w.csv", "# provenance: {}\r\ntheta_deg,de\r\n0,1.5\r\n\r\n10,2.5\r\n");
+  const CsvTable t = CsvTable::read(d / "w.csv");
+  ASSERT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.columns().back(), "de");
+  EXPECT_EQ(t.column("de"), (std::vector<double>{1.5, 2.5}));
 }
 
 TEST(JsonResult, CarriesProvenanceBesideThePayload) {
