@@ -87,6 +87,38 @@ bool looks_like_file(const std::string& text) {
          std::filesystem::is_regular_file(text, ec);
 }
 
+constexpr int kMaxNstatv = 100000;
+
+[[noreturn]] void bad_nstatv(const std::string& spelling, const std::string& text) {
+  throw InputError(describe_bad_value("--material " + spelling, "NSTATV",
+                                      "an integer in [0, " + std::to_string(kMaxNstatv) + "]",
+                                      "'" + text + "'"));
+}
+
+// The NSTATV field, strictly: decimal digits only, no sign, at most kMaxNstatv (std::stoi
+// would throw out_of_range, not an InputError, for "99999999999").
+int parse_nstatv(const std::string& spelling, const std::string& text) {
+  if (!all_digits(text) || text.size() > 6) bad_nstatv(spelling, text);
+  const int n = std::stoi(text);
+  if (n > kMaxNstatv) bad_nstatv(spelling, text);
+  return n;
+}
+
+// A path that names a shared library by its suffix (LIB.so, libm.so.6, LIB.dylib, LIB.dll)
+// or is a file.
+bool looks_like_library(const std::string& path) {
+  auto ends_with = [&](const std::string& suffix) {
+    return path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (ends_with(".so") || ends_with(".dylib") || ends_with(".dll")) return true;
+  const std::size_t so = path.rfind(".so.");
+  if (so != std::string::npos && so > 0 &&
+      path.find_first_not_of("0123456789.", so + 4) == std::string::npos && path.back() != '.')
+    return true;
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
 std::unique_ptr<Material> make_umat_material(const std::string& spelling,
                                              const std::string& props_text) {
   // umat:LIB.so:CMNAME[:NSTATV]; the library path may itself contain ':' only if
@@ -97,10 +129,22 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
   if (last == std::string::npos)
     throw InputError(describe_bad_value("--material", "umat", "umat:LIB.so:CMNAME[:NSTATV]",
                                         "'" + spelling + "'"));
-  if (all_digits(rest.substr(last + 1))) {
-    nstatv_text = rest.substr(last + 1);
-    rest = rest.substr(0, last);
-    last = rest.rfind(':');
+  // Which last field is an NSTATV: one that starts with a digit or a sign (a CMNAME starts
+  // with a letter), so that ":-1" or ":1e3" is refused as an NSTATV instead of becoming a
+  // CMNAME "-1" of a library "LIB.so:SP_DP"; and one that follows LIB.so:CMNAME, where LIB.so
+  // is a library and LIB.so:CMNAME not a file, so that ":abc" is refused the same way.
+  const std::string tail = rest.substr(last + 1);
+  const std::string head = rest.substr(0, last);
+  const std::size_t head_colon = head.rfind(':');
+  const bool numeric_tail = !tail.empty() && (std::isdigit(static_cast<unsigned char>(tail[0])) ||
+                                              tail[0] == '-' || tail[0] == '+');
+  const bool after_cmname = head_colon != std::string::npos && head_colon + 1 < head.size() &&
+                            looks_like_library(head.substr(0, head_colon)) && !looks_like_library(head);
+  if (numeric_tail || after_cmname) {
+    nstatv_text = tail;
+    parse_nstatv(spelling, nstatv_text);
+    rest = head;
+    last = head_colon;
     if (last == std::string::npos)
       throw InputError(describe_bad_value("--material", "umat", "umat:LIB.so:CMNAME[:NSTATV]",
                                           "'" + spelling + "'"));
@@ -156,7 +200,7 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
   }
 
   if (!nstatv_text.empty()) {
-    nstatv = std::stoi(nstatv_text);
+    nstatv = parse_nstatv(spelling, nstatv_text);
   } else if (nstatv < 0) {
     nstatv = 0;
     if (builtin) {

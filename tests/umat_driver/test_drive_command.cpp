@@ -146,3 +146,18 @@ TEST(DriveCommand, NanAndInfinityAreRefusedByName) {
     fs::remove_all(d);
   }
 }
+
+// umat:LIB.so:CMNAME:NSTATV with a bad NSTATV was read as the CMNAME "-1" (or "abc") of a
+// library "LIB.so:SP_ELASTIC": refused as an NSTATV, by name, with exit code 2.
+TEST(DriveCommand, ABadNstatvIsNamed) {
+  for (const std::string nstatv : {"-1", "abc", "99999999999"}) {
+    std::string err;
+    EXPECT_EQ(run("drive --material umat:" + kLib + ":SP_ELASTIC:" + nstatv + " --props 1e8,0.3 --out /tmp/x biaxial",
+                  &err),
+              2)
+        << nstatv << ": " << err;
+    EXPECT_NE(err.find("NSTATV"), std::string::npos) << nstatv << ": " << err;
+    EXPECT_NE(err.find("'" + nstatv + "'"), std::string::npos) << nstatv << ": " << err;
+  }
+}
+

@@ -138,6 +138,24 @@ TEST(MakeMaterial, ErrorsNameTheCulprit) {
             std::string::npos);
 }
 
+// The optional NSTATV, the last field, is read strictly: a bad one is refused as an NSTATV
+// instead of making the CMNAME "-1" of a library "LIB.so:SP_DP" (or an std::out_of_range).
+TEST(MakeMaterial, ABadNstatvIsNamed) {
+  for (const std::string nstatv : {"-1", "+3", "1e3", "abc", "99999999999", "100001"}) {
+    for (const std::string& lib : {std::string("LIB.so"), kLib}) {
+      const std::string m = message_of([&] { make_material("umat:" + lib + ":SP_DP:" + nstatv, "1,2"); });
+      EXPECT_NE(m.find("NSTATV"), std::string::npos) << lib << " " << nstatv << ": " << m;
+      EXPECT_NE(m.find("'" + nstatv + "'"), std::string::npos) << lib << " " << nstatv << ": " << m;
+    }
+  }
+  EXPECT_NE(message_of([] { make_material("umat:LIB.so:7", ""); }).find("umat:LIB.so:CMNAME"), std::string::npos);
+  // A good one, and a library path with a ':' in it (not a library before the ':').
+  EXPECT_EQ(make_material("umat:" + kLib + ":SP_ELASTIC:0", "2e8,0.25")->state_names().size(), 11u);
+  EXPECT_NE(message_of([] { make_material("umat:/no/such:dir/lib.so:SP_ELASTIC", "1,2"); })
+                .find("/no/such:dir/lib.so"),
+            std::string::npos);
+}
+
 TEST(MakeMaterial, UmatSpellingsOfProps) {
   // Values, name=value for soilprobe's own CMNAMEs, NSTATV suffix, params.json.
   const auto a = make_material("umat:" + kLib + ":SP_ELASTIC", "2e8,0.25");
