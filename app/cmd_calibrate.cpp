@@ -95,12 +95,19 @@ constitutive::MaterialInfo umat_law(const std::string& law, const std::string& s
       std::stringstream vs(item.substr(eq + 1));
       for (std::string f; std::getline(vs, f, ':');) v.push_back(f);
     }
+    // (Each number whole and finite: std::stod alone reads "1e8x" as 1e8.)
+    auto number = [](const std::string& text) {
+      std::size_t used = 0;
+      const double x = std::stod(text, &used);
+      if (used != text.size() || !std::isfinite(x)) throw std::invalid_argument("not a number");
+      return x;
+    };
     double d = 0, lo = 0, hi = 0;
     try {
       if (v.size() != 3) throw std::invalid_argument("fields");
-      d = std::stod(v[0]);
-      lo = std::stod(v[1]);
-      hi = std::stod(v[2]);
+      d = number(v[0]);
+      lo = number(v[1]);
+      hi = number(v[2]);
     } catch (const std::exception&) {
       throw InputError("--umat-props '" + item + "': expected name=default:min:max (e.g. E=1e8:1e6:1e10)");
     }
@@ -117,6 +124,12 @@ constitutive::MaterialInfo umat_law(const std::string& law, const std::string& s
     }
     return constitutive::make_material(law, text);
   };
+  // The spelling (a bad NSTATV, say) and the library are checked here, where their
+  // InputError reaches the user: inside the fit a material that cannot be made is only an
+  // infeasible trial, and the fit would fail without saying why.
+  std::vector<double> defaults;
+  for (const auto& p : info.parameters) defaults.push_back(p.default_value);
+  info.make(defaults);
   return info;
 }
 

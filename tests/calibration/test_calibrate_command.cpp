@@ -281,3 +281,20 @@ TEST(CalibrateCommand, ACsvNumberWithTrailingGarbageIsNamed) {
   EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
 }
 
+// A user UMAT's spelling and --umat-props are checked before the fit: inside it a material
+// that cannot be made is only an infeasible trial, and the fit failed without saying why.
+TEST(CalibrateCommand, ABadUmatSpellingIsNamedBeforeTheFit) {
+  const fs::path dir = temp_dir("bad_umat");
+  const fs::path env = write_envelope(dir, "ep2z", 160e3, 64e3, 12);
+  const std::string lib = std::string(SOILPROBE_LIB_DIR) + "/libsoilprobe_umat.so";
+  const std::string base = "calibrate --envelope " + env.string() + " --out " + (dir / "out").string();
+  Result r = run(base + " --laws umat:" + lib + ":SP_ELASTIC:abc --umat-props E=1e8:1e6:1e10,nu=0.3:0:0.45");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("NSTATV"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'abc'"), std::string::npos) << r.output;
+  r = run(base + " --laws umat:" + lib + ":SP_ELASTIC --umat-props E=1e8x:1e6:1e10,nu=0.3:0:0.45");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("E=1e8x:1e6:1e10"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}
+
