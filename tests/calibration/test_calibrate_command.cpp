@@ -235,3 +235,66 @@ TEST(CalibrateCommand, NothingToFitIsAnError) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--envelope"), std::string::npos) << r.output;
 }
+
+// `--tolerance nan` passed its range check [0, 1] (NaN compares false) and params.json got
+// "tolerance": null with exit code 0.
+TEST(CalibrateCommand, ANanToleranceIsRefusedByName) {
+  const fs::path dir = temp_dir("nan_tolerance");
+  CsvTable t({schema::col::step, schema::col::delta_eps});
+  for (double s : {0.4, 0.2, 0.1, 0.05}) t.add_row({s * 640e3, 1e-4 * s});
+  t.write(dir / "stairs.csv", Provenance{});
+  const std::string args = "calibrate --stairs " + (dir / "stairs.csv").string() + " --out " + (dir / "out").string();
+  ASSERT_EQ(run(args).code, 0);
+  fs::remove_all(dir / "out");
+  const Result r = run(args + " --tolerance nan");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("--tolerance"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("finite"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}
+
+// An empty item in a list of files was skipped: fewer files fitted than the user named.
+TEST(CalibrateCommand, AnEmptyListItemIsNamed) {
+  const fs::path dir = temp_dir("empty_item");
+  const fs::path env = write_envelope(dir, "ep2z", 160e3, 64e3, 12);
+  for (const std::string& list : {env.string() + ",," + env.string(), env.string() + ","}) {
+    const Result r = run("calibrate --envelope " + list + " --out " + (dir / "out").string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("--envelope"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("empty item"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+  }
+}
+
+// A CSV number with trailing garbage was read as its numeric prefix.
+TEST(CalibrateCommand, ACsvNumberWithTrailingGarbageIsNamed) {
+  const fs::path dir = temp_dir("garbage");
+  const fs::path env = write_envelope(dir, "ep2z", 160e3, 64e3, 12);
+  std::string text = read_file(env);
+  text.insert(text.size() - 1, "xyz");  // the last field of the last row
+  write_file_atomic(dir / "bad.csv", text);
+  const Result r = run("calibrate --envelope " + (dir / "bad.csv").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.csv:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("xyz'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("column 'dgamma'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}
+
+// A user UMAT's spelling and --umat-props are checked before the fit: inside it a material
+// that cannot be made is only an infeasible trial, and the fit failed without saying why.
+TEST(CalibrateCommand, ABadUmatSpellingIsNamedBeforeTheFit) {
+  const fs::path dir = temp_dir("bad_umat");
+  const fs::path env = write_envelope(dir, "ep2z", 160e3, 64e3, 12);
+  const std::string lib = std::string(SOILPROBE_LIB_DIR) + "/libsoilprobe_umat.so";
+  const std::string base = "calibrate --envelope " + env.string() + " --out " + (dir / "out").string();
+  Result r = run(base + " --laws umat:" + lib + ":SP_ELASTIC:abc --umat-props E=1e8:1e6:1e10,nu=0.3:0:0.45");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("NSTATV"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'abc'"), std::string::npos) << r.output;
+  r = run(base + " --laws umat:" + lib + ":SP_ELASTIC --umat-props E=1e8x:1e6:1e10,nu=0.3:0:0.45");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("E=1e8x:1e6:1e10"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "params.json"));
+}
+
