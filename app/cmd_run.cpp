@@ -535,7 +535,7 @@ class RunCommand final : public soilprobe::cli::Command {
   std::vector<double> probe_p_{160e3};
   // q = 0.3 p: the paper's 0.45 is past the peak of this model's samples (q/p ~0.40 at
   // 160 kPa, docs/dem-experiments.md), where no relaxation ends.
-  std::vector<double> probe_q_ratio_{0.3};
+  std::vector<double> probe_q_ratio_{0.225};
   int directions_ = 36;
   double amplitude_ = 1e-4;
   std::vector<std::string> laws_{"drucker-prager", "ep2z", "wu-bauer", "von-wolffersdorff"};

@@ -180,6 +180,31 @@ def fmt(v):
     return str(v)
 
 
+def implausible(key, value):
+    """Why `value` of the quantity `key` cannot be a physical result, or None. The report
+    prints the value with this reason beside it instead of silently."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    if not math.isfinite(value):
+        return "not finite"
+    if key == "poisson_initial" and not 0 < value < 0.5:
+        return "outside (0, 0.5)"
+    if key == "friction_angle_deg" and value <= 0:
+        return "not positive"
+    if key == "dilatancy_angle_deg" and value <= 0:
+        return "not positive: the test never dilated"
+    if key == "tolerance" and value <= 0:
+        return "a verdict made with zero tolerance"
+    return None
+
+
+def flagged(key, value, text=None):
+    """`text` (default: the formatted value) with the reason it is implausible, if any."""
+    shown = fmt(value) if text is None else text
+    why = implausible(key, value)
+    return shown if why is None else f"{shown} [implausible: {why}]"
+
+
 def missing(what):
     return f"<p class='missing'>Not in this run: {html.escape(what)}.</p>"
 
@@ -196,10 +221,15 @@ def params_file(run):
 
 
 def param_value(summary, name):
-    """(value, std_error) of a named parameter of a FitSummary JSON, or (None, None)."""
+    """(value, std_error) of a named parameter of a FitSummary JSON, or (None, None). A
+    standard error that the file carries as null (a rank-deficient or NaN covariance) comes
+    back as NaN, so that pm() flags it."""
     for p in (summary or {}).get("parameters", []):
         if p.get("name") == name:
-            return p.get("value"), p.get("std_error")
+            err = p.get("std_error")
+            if err is None and "std_error" in p:
+                err = float("nan")
+            return p.get("value"), err
     return None, None
 
 
@@ -208,7 +238,10 @@ def pm(value, err, scale=1.0, unit=""):
         return "-"
     s = fmt(value / scale)
     if err is not None:
-        s += " +- " + fmt(err / scale)
+        if isinstance(err, float) and not math.isfinite(err):
+            s += " +- ? [implausible: no standard error (rank-deficient or NaN covariance)]"
+        else:
+            s += " +- " + fmt(err / scale)
     return s + (" " + unit if unit else "")
 
 
@@ -372,8 +405,10 @@ def section_biaxial(run):
             reason = str(fem.get("stop_reason", ""))
             ended = reason if fem.get("ended_at_limit_point") else "stopped: " + reason
         rows.append([os.path.relpath(os.path.dirname(path), run), s.get("material", "?"),
-                     s.get("lateral_Pa"), s.get("friction_angle_deg"), s.get("dilatancy_angle_deg"),
-                     s.get("poisson_initial"), s.get("peak_q_over_p"), s.get("quasi_static_ok"), ended])
+                     s.get("lateral_Pa"), flagged("friction_angle_deg", s.get("friction_angle_deg")),
+                     flagged("dilatancy_angle_deg", s.get("dilatancy_angle_deg")),
+                     flagged("poisson_initial", s.get("poisson_initial")), s.get("peak_q_over_p"),
+                     s.get("quasi_static_ok"), ended])
     if rows:
         rows.append(["paper (DEM)", "dem", "", PAPER["friction_angle_deg"][0], PAPER["dilatancy_angle_deg"][0],
                      PAPER["poisson_initial"][0], "", "", ""])
@@ -654,7 +689,7 @@ def section_superposition(run):
                           [["Delta eps at zero step", pm(sup["intercept"], sup.get("intercept_std_error")),
                             PAPER["superposition"][0], PAPER["superposition"][1]],
                            ["superposition holds (tolerance)", f"{fmt(sup.get('superposition_holds'))} "
-                            f"({fmt(sup.get('tolerance'))})", "", ""]])
+                            f"({flagged('tolerance', sup.get('tolerance'))})", "", ""]])
     else:
         out += missing("the superposition extrapolation in calibration/params.json (stage calibrate with --stairs)")
         out += paper_note("superposition")
@@ -775,7 +810,7 @@ def section_paper(run):
                        ("dilatancy_angle_deg", "dilatancy angle [deg]"),
                        ("poisson_initial", "initial Poisson ratio")]:
         vals = [(r, d[key]) for r, d in dem if isinstance(d.get(key), (int, float))]
-        ours = ", ".join(fmt(float(v)) for _, v in vals) if vals else None
+        ours = ", ".join(flagged(key, float(v)) for _, v in vals) if vals else None
         add(label + " (per lateral pressure)", ours, key, ", ".join(r for r, _ in vals))
 
     ppath, p = params_file(run)

@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 #include <vector>
@@ -223,4 +224,32 @@ TEST(ReportInputs, AMissingRunFolderIsAnInputError) {
   const auto r = run_shell(soilprobe_exe() + " report --run /nonexistent/soilprobe/run --out /tmp/x 2>&1");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--run"), std::string::npos) << r.output;
+}
+
+TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
+  // A biaxial summary with a Poisson ratio outside (0, 0.5) and a test that never dilated,
+  // and a fit whose standard error is null (a rank-deficient covariance): each value is
+  // shown with the reason it cannot be a physical result, a plausible one without.
+  const fs::path dir = fresh_dir("report_implausible");
+  fs::create_directories(dir / "dem" / "biaxial" / "160kPa");
+  fs::create_directories(dir / "calibration");
+  {
+    std::ofstream f(dir / "dem" / "biaxial" / "160kPa" / "summary.json");
+    f << R"({"program": "biaxial", "material": "dem", "lateral_Pa": 160000, "friction_angle_deg": 23.0,
+             "dilatancy_angle_deg": -1.5, "poisson_initial": 0.61, "peak_q_over_p": 0.39})";
+  }
+  {
+    std::ofstream f(dir / "calibration" / "params.json");
+    f << R"({"plastic_modulus": {"parameters": [{"name": "h0", "value": 1.45e7, "std_error": null},
+                                                {"name": "eta", "value": 2.7, "std_error": 0.04}]}})";
+  }
+  const auto r = run_shell("cd '" + dir.string() + "' && " + soilprobe_exe() + " report --run . --out report 2>&1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string html = slurp(dir / "report" / "index.html");
+  EXPECT_NE(html.find("0.61 [implausible: outside (0, 0.5)]"), std::string::npos);
+  EXPECT_NE(html.find("-1.5 [implausible: not positive: the test never dilated]"), std::string::npos);
+  EXPECT_NE(html.find("14.5 +- ? [implausible: no standard error (rank-deficient or NaN covariance)]"),
+            std::string::npos);
+  EXPECT_EQ(html.find("23 [implausible"), std::string::npos) << "a plausible angle is flagged";
+  EXPECT_NE(html.find("2.7 +- 0.04"), std::string::npos);
 }
