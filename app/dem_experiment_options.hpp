@@ -39,10 +39,10 @@ struct DemExperimentOptions {
   std::string damping = "rates";
   /// Control parameters of the experiment on top of --damping (< 0: the reading's, or the
   /// state's under --damping state). The viscous stress of a test under a strain rate is
-  /// ~ k_n rate t_s / alpha1 (docs/dem-experiments.md, "Damping and the quasi-static check").
+  /// ~ k_n rate t_s / alpha1 (docs/dem-experiments.md, "Damping").
   double alpha1 = -1.0, alpha2 = -1.0, alpha3 = -1.0, dt_ratio = -1.0;
   /// The time step of the "rates" reading: the step is limited by the contact stiffness there
-  /// (docs/dem-experiments.md, "Time step").
+  /// (docs/dem-experiments.md, "Damping": dt 0.02 t_s gives the same results, 0.04 is unstable).
   static constexpr double kRatesDtRatio = 0.01;
   /// Under "times" the step is this fraction of the largest stable one of the damping.
   static constexpr double kTimesDtFraction = 0.9;
