@@ -187,7 +187,11 @@ def implausible(key, value):
         return None
     if not math.isfinite(value):
         return "not finite"
-    if key == "poisson_initial" and not 0 < value < 0.5:
+    # The biaxial summaries' ratio is the in-plane -d(eps_l)/d(eps_a): for a plane-strain
+    # solid nu/(1 - nu), in (0, 1); a law's own (3D) Poisson ratio lies in (0, 0.5).
+    if key == "poisson_initial" and not 0 < value < 1:
+        return "outside (0, 1), the range of the in-plane ratio"
+    if key == "nu" and not 0 < value < 0.5:
         return "outside (0, 0.5)"
     if key == "friction_angle_deg" and value <= 0:
         return "not positive"
@@ -748,7 +752,10 @@ def _param_rows(params, fitted_flag=False):
     rows = []
     for q in params:
         ci = q.get("ci95")
-        rows.append([q.get("name"), q.get("value"), q.get("unit", ""), q.get("std_error"),
+        err = q.get("std_error")
+        if err is None and "std_error" in q and q.get("fitted", True):
+            err = "? [implausible: no standard error (rank-deficient or NaN covariance)]"
+        rows.append([q.get("name"), flagged(q.get("name"), q.get("value")), q.get("unit", ""), err,
                      ci if ci else None] + ([q.get("fitted")] if fitted_flag else []))
     return rows
 

@@ -227,8 +227,9 @@ TEST(ReportInputs, AMissingRunFolderIsAnInputError) {
 }
 
 TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
-  // A biaxial summary with a Poisson ratio outside (0, 0.5) and a test that never dilated,
-  // and a fit whose standard error is null (a rank-deficient covariance): each value is
+  // A biaxial summary with an in-plane Poisson ratio outside (0, 1) and a test that never dilated,
+  // a fit whose standard error is null (a rank-deficient covariance) and a law whose own
+  // Poisson ratio is outside (0, 0.5): each value is
   // shown with the reason it cannot be a physical result, a plausible one without.
   const fs::path dir = fresh_dir("report_implausible");
   fs::create_directories(dir / "dem" / "biaxial" / "160kPa");
@@ -236,20 +237,23 @@ TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
   {
     std::ofstream f(dir / "dem" / "biaxial" / "160kPa" / "summary.json");
     f << R"({"program": "biaxial", "material": "dem", "lateral_Pa": 160000, "friction_angle_deg": 23.0,
-             "dilatancy_angle_deg": -1.5, "poisson_initial": 0.61, "peak_q_over_p": 0.39})";
+             "dilatancy_angle_deg": -1.5, "poisson_initial": 1.2, "peak_q_over_p": 0.39})";
   }
   {
     std::ofstream f(dir / "calibration" / "params.json");
     f << R"({"plastic_modulus": {"parameters": [{"name": "h0", "value": 1.45e7, "std_error": null},
-                                                {"name": "eta", "value": 2.7, "std_error": 0.04}]}})";
+                                                {"name": "eta", "value": 2.7, "std_error": 0.04}]},
+             "models": {"drucker-prager": {"cmname": "SP_DP", "parameters": [
+                 {"name": "nu", "value": 0.7, "std_error": 0.01, "fitted": true}]}}})";
   }
   const auto r = run_shell("cd '" + dir.string() + "' && " + soilprobe_exe() + " report --run . --out report 2>&1");
   ASSERT_EQ(r.code, 0) << r.output;
   const std::string html = slurp(dir / "report" / "index.html");
-  EXPECT_NE(html.find("0.61 [implausible: outside (0, 0.5)]"), std::string::npos);
+  EXPECT_NE(html.find("1.2 [implausible: outside (0, 1), the range of the in-plane ratio]"), std::string::npos);
   EXPECT_NE(html.find("-1.5 [implausible: not positive: the test never dilated]"), std::string::npos);
   EXPECT_NE(html.find("14.5 +- ? [implausible: no standard error (rank-deficient or NaN covariance)]"),
             std::string::npos);
   EXPECT_EQ(html.find("23 [implausible"), std::string::npos) << "a plausible angle is flagged";
   EXPECT_NE(html.find("2.7 +- 0.04"), std::string::npos);
+  EXPECT_NE(html.find("0.7 [implausible: outside (0, 0.5)]"), std::string::npos) << "a law's own Poisson ratio";
 }
