@@ -34,6 +34,7 @@
 #include "common/parallel_tasks.hpp"
 #include "common/progress.hpp"
 #include "common/response_schema.hpp"
+#include "common/text.hpp"
 #include "constitutive/material_registry.hpp"
 
 namespace {
@@ -47,18 +48,12 @@ using namespace soilprobe::calibration;
 // skipping it would fit fewer files than the user named.
 std::vector<std::string> split_list(const std::string& text, const std::string& option) {
   std::vector<std::string> out;
-  if (text.find_first_not_of(" \t") == std::string::npos) return out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const auto b = item.find_first_not_of(" \t");
-    if (b == std::string::npos)
+  if (trim_blanks(text).empty()) return out;
+  for (const std::string& field : split_commas(text)) {
+    out.push_back(trim_blanks(field));
+    if (out.back().empty())
       throw InputError("--" + option + " '" + text + "': an empty item in the comma-separated list "
                        "(expected ITEM,ITEM,...)");
-    out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
   }
   return out;
 }
@@ -97,9 +92,8 @@ constitutive::MaterialInfo umat_law(const std::string& law, const std::string& s
     }
     // (Each number whole and finite: std::stod alone reads "1e8x" as 1e8.)
     auto number = [](const std::string& text) {
-      std::size_t used = 0;
-      const double x = std::stod(text, &used);
-      if (used != text.size() || !std::isfinite(x)) throw std::invalid_argument("not a number");
+      double x = 0;
+      if (!parse_whole_number(text, x) || !std::isfinite(x)) throw std::invalid_argument("not a number");
       return x;
     };
     double d = 0, lo = 0, hi = 0;

@@ -82,8 +82,7 @@ class DriveCommand final : public cli::Command {
     o.add("amplitude", amplitude_, "probe: probe amplitude relative to p", 1e-12, 0.5);
     o.add("extent", extent_, "stairs: total dp = total dq of the path, relative to p", 1e-9,
           10.0);
-    o.add("steps", steps_, "stairs: step sizes Delta_sigma, relative to p (0.4,0.2,... or 0.4 0.2 ...)")
-        ->delimiter(',');
+    o.add("steps", steps_, "stairs: step sizes Delta_sigma, relative to p (0.4,0.2,... or 0.4 0.2 ...)");
     o.add("unload", unload_, "yield: unloading Delta_p = Delta_q, relative to p", 0.0, 0.99);
     o.add("reload", reload_, "yield: reload length |d sigma| in (p, q), relative to p", 1e-9,
           10.0);

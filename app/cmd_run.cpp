@@ -63,10 +63,10 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("n", n_, "number of polygons of the sample", 4, 1000000);
     o.add("seed", seed_, "random seed of the (first) sample");
     o.add("samples", samples_, "number of samples (seeds seed, seed+1, ...), each with every DEM test", 1, 1000);
-    o.add("lateral", lateral_, "lateral pressures of the biaxial tests [Pa]")->delimiter(',');
+    o.add("lateral", lateral_, "lateral pressures of the biaxial tests [Pa]");
     o.add("axial-strain", axial_strain_, "final axial strain of the biaxial tests", 1e-6, 0.5);
-    o.add("probe-p", probe_p_, "pressures p of the probe states [Pa]")->delimiter(',');
-    o.add("probe-q-ratio", probe_q_ratio_, "stress ratios q/p of the probe states (one per p)")->delimiter(',');
+    o.add("probe-p", probe_p_, "pressures p of the probe states [Pa]");
+    o.add("probe-q-ratio", probe_q_ratio_, "stress ratios q/p of the probe states (one per p)");
     o.add("directions", directions_, "probe directions per envelope", 4, 720);
     o.add("amplitude", amplitude_, "probe amplitude relative to p", 1e-9, 0.1);
     o.add("strain-rate", strain_rate_, "axial strain rate of the DEM biaxial tests per t_s", 1e-12, 1e-2);
@@ -80,14 +80,14 @@ class RunCommand final : public soilprobe::cli::Command {
     o.add("dt-ratio", dt_ratio_, "time step dt/t_s of the DEM experiments (< 0: from --damping)", -1.0, 1.0);
     o.add("hold", hold_, "hold of the drift-corrected probes [t_s] (0: relax each probe instead)", 0.0, 1e9);
     o.add("probe-alpha4", probe_alpha4_, "loading time t0/t_s of a probe ramp (the ramp lasts t0/2)", 1e-3, 1e9);
-    o.add("stair-steps", stair_steps_, "step sizes of the DEM stair paths, relative to p0 = 640 kPa")->delimiter(',');
+    o.add("stair-steps", stair_steps_, "step sizes of the DEM stair paths, relative to p0 = 640 kPa");
     o.add("yield-q-ratio", yield_q_ratio_, "q/p of the yield point of the yield probing (at p = 160 kPa)", 0.0, 0.99);
     o.add("relax-strain-rate", relax_strain_rate_,
           "relaxation of the DEM experiments: frame strain rate per t_s at which the sample is at rest", 0.0, 1.0);
     o.add("relax-max", relax_max_,
           "relaxation of the DEM experiments: give up after this time [t_s] (a state near a sample's peak creeps for long)",
           1.0, 1e12);
-    o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo")->delimiter(',');
+    o.add("laws", laws_, "material laws to calibrate, drive and run in the FE demo");
     o.add("workers", workers_, "runs at the same time (processes)", 1, 256);
     o.flag("no-fem", no_fem_, "skip the FE stage");
     o.flag("status", status_,

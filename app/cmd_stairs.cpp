@@ -90,8 +90,7 @@ class StairsCommand final : public cli::Command {
     o.add("p", p_, "mean stress p0 [Pa] where the paths start (0: 640e3)", 0.0, 1e12);
     o.add("q", q_, "deviatoric stress q [Pa] where the paths start (-1: 0)", -1.0, 1e12);
     o.add("extent", extent_, "total dp = total dq of the path, relative to p0", 1e-9, 10.0);
-    o.add("steps", steps_, "step sizes Delta_sigma, relative to p0 (0.4,0.2,... or 0.4 0.2 ...)")
-        ->delimiter(',');
+    o.add("steps", steps_, "step sizes Delta_sigma, relative to p0 (0.4,0.2,... or 0.4 0.2 ...)");
     o.add("increments", increments_, "DEM: ramps (each relaxed) per isotropic or shear half step (0: 1)",
           0, 100000);
     o.add("reference-increments", reference_increments_,

@@ -14,6 +14,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/provenance.hpp"
+#include "common/text.hpp"
 
 namespace soilprobe::cli {
 namespace fs = std::filesystem;
@@ -114,12 +115,6 @@ std::optional<T> node_value(const toml::node& n) {
 // take "nan" and "inf" (that no range check refuses: NaN compares false), wrap "-1" to the
 // largest unsigned value, saturate an unsigned value beyond 2^64 - 1 to it, and read "010"
 // as octal; an option means none of these. Blanks around the number are allowed.
-std::string trim_blanks(const std::string& text) {
-  const auto b = text.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  return text.substr(b, text.find_last_not_of(" \t") - b + 1);
-}
-
 enum class NumberRead { ok, not_a_number, out_of_range };
 
 // Parses the whole of `text` as a decimal integer (T integral) or a finite number (T double).
@@ -137,10 +132,9 @@ NumberRead read_number(const std::string& text, T& out) {
     if (ec == std::errc::result_out_of_range) return NumberRead::out_of_range;
     return ec == std::errc() ? NumberRead::ok : NumberRead::not_a_number;
   } else {
-    char* end = nullptr;
+    double v = 0;
     errno = 0;
-    const double v = std::strtod(t.c_str(), &end);
-    if (end != t.c_str() + t.size()) return NumberRead::not_a_number;
+    if (!parse_whole_number(t, v)) return NumberRead::not_a_number;
     if (!std::isfinite(v)) return errno == ERANGE ? NumberRead::out_of_range : NumberRead::not_a_number;
     out = static_cast<T>(v);
     return NumberRead::ok;
@@ -183,21 +177,17 @@ T read_list(const CLI::results_t& results, const std::string& option) {
   using Item = typename T::value_type;
   T out;
   for (const std::string& value : results) {
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = value.find(',', start);
-      std::string item = value.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    for (std::string& item : split_commas(value)) {
       if (trim_blanks(item).empty())
         throw CLI::ValidationError(option, "empty item in the comma-separated list '" + value + "'");
       if constexpr (std::is_same_v<Item, std::string>) {
         out.push_back(item);
       } else {
-        const std::string error = check_number<Item>(item, type_name<Item>(), std::nullopt, std::nullopt);
-        if (!error.empty()) throw CLI::ValidationError(option, "list item: " + error);
-        out.push_back(std::strtod(trim_blanks(item).c_str(), nullptr));
+        Item v{};
+        if (read_number(item, v) != NumberRead::ok)
+          throw CLI::ValidationError(option, "list item: expected " + type_name<Item>() + ", got '" + item + "'");
+        out.push_back(v);
       }
-      if (comma == std::string::npos) break;
-      start = comma + 1;
     }
   }
   return out;
@@ -223,8 +213,9 @@ struct CommandOptions::Binding {
 
 CommandOptions::CommandOptions(CLI::App& app, std::string command)
     : app_(app), command_(std::move(command)) {
-  // A command may still ask CLI11 to split a list at commas (`->delimiter(',')`); undone
-  // before its arguments are parsed, as read_list splits them (and refuses empty items).
+  // A list option splits its values at commas itself (read_list). A command that still
+  // asks CLI11 to split one (`->delimiter(',')`) would lose its empty items before
+  // read_list sees them: undone before the arguments are parsed.
   app_.preparse_callback([this](std::size_t) {
     for (const auto& b : bindings_)
       if (b->list) b->opt->delimiter('\0');

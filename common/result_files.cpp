@@ -2,12 +2,12 @@
 
 #include <charconv>
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/text.hpp"
 
 namespace soilprobe {
 
@@ -63,31 +63,6 @@ void CsvTable::write(const std::filesystem::path& path, const Provenance& proven
 
 namespace {
 
-// The fields of one CSV line, split at every comma (an empty field, as from "1,,2" or a
-// trailing comma, is a field too: std::getline would drop the last one).
-std::vector<std::string> csv_fields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return fields;
-    start = comma + 1;
-  }
-}
-
-// A field as a number: the whole field, blanks around it allowed. strtod alone would read
-// "0.000166xyz" as 0.000166. (nan and inf are read: soilprobe writes them where a result
-// is undefined.)
-bool parse_field(const std::string& field, double& v) {
-  const auto b = field.find_first_not_of(" \t");
-  if (b == std::string::npos) return false;
-  const std::string t = field.substr(b, field.find_last_not_of(" \t") - b + 1);
-  char* end = nullptr;
-  v = std::strtod(t.c_str(), &end);
-  return end == t.c_str() + t.size();
-}
-
 // A line without its line ending: a file written on Windows ends its lines in "\r\n".
 std::string without_cr(std::string line) {
   if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -105,7 +80,7 @@ CsvTable CsvTable::read(const std::filesystem::path& path) {
     ++lineno;
     line = without_cr(line);
     if (line.empty() || line[0] == '#') continue;
-    header = csv_fields(line);
+    header = split_commas(line);
     break;
   }
   if (header.empty()) throw InputError(path.string() + ": no header row");
@@ -118,14 +93,17 @@ CsvTable CsvTable::read(const std::filesystem::path& path) {
     if (line.empty() || line[0] == '#') continue;
     ++data_row;
     const std::string where = path.string() + ":" + std::to_string(lineno) + ": row " + std::to_string(data_row);
-    const std::vector<std::string> fields = csv_fields(line);
+    // (Every field, an empty one too: "1,,2" is a missing value, not two values.)
+    const std::vector<std::string> fields = split_commas(line);
     if (fields.size() != header.size()) {
       throw InputError(where + ": expected " + std::to_string(header.size()) + " values, got " +
                        std::to_string(fields.size()));
     }
     row.resize(fields.size());
     for (std::size_t c = 0; c < fields.size(); ++c) {
-      if (!parse_field(fields[c], row[c]))
+      // The whole field, blanks around it allowed (nan and inf are read: soilprobe writes
+      // them where a result is undefined).
+      if (!parse_whole_number(fields[c], row[c]))
         throw InputError(where + ", column '" + header[c] + "': expected a number, got '" + fields[c] + "'");
     }
     t.add_row(row);

@@ -24,6 +24,7 @@
 
 #include "common/error.hpp"
 #include "common/result_files.hpp"
+#include "common/text.hpp"
 #include "constitutive/external_umat.hpp"
 #include "constitutive/material_registry.hpp"
 
@@ -34,13 +35,6 @@ namespace {
 std::string upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return s;
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t");
-  return s.substr(b, e - b + 1);
 }
 
 bool all_digits(const std::string& s) {
@@ -54,7 +48,7 @@ std::vector<double> parse_value_list(const std::string& text, const std::string&
   int index = 1;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string item = trim(text.substr(start, comma == std::string::npos ? std::string::npos
+    const std::string item = trim_blanks(text.substr(start, comma == std::string::npos ? std::string::npos
                                                                               : comma - start));
     std::size_t used = 0;
     double x = 0;
@@ -124,7 +118,7 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
   // umat:LIB.so:CMNAME[:NSTATV]; the library path may itself contain ':' only if
   // CMNAME (and NSTATV) follow it, so split from the right.
   std::string rest = spelling.substr(5);
-  std::string nstatv_text;
+  int given_nstatv = -1;  // the spelling's NSTATV, if it has one
   std::size_t last = rest.rfind(':');
   if (last == std::string::npos)
     throw InputError(describe_bad_value("--material", "umat", "umat:LIB.so:CMNAME[:NSTATV]",
@@ -141,8 +135,7 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
   const bool after_cmname = head_colon != std::string::npos && head_colon + 1 < head.size() &&
                             looks_like_library(head.substr(0, head_colon)) && !looks_like_library(head);
   if (numeric_tail || after_cmname) {
-    nstatv_text = tail;
-    parse_nstatv(spelling, nstatv_text);
+    given_nstatv = parse_nstatv(spelling, tail);
     rest = head;
     last = head_colon;
     if (last == std::string::npos)
@@ -160,7 +153,7 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
   const MaterialInfo* builtin = find_material_by_cmname(cmname);
   std::vector<double> props;
   int nstatv = -1;
-  const std::string text = trim(props_text);
+  const std::string text = trim_blanks(props_text);
   if (text.empty()) {
     if (!builtin)
       throw InputError("--props: the external UMAT " + cmname + " in " + library +
@@ -199,8 +192,8 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
     props = parse_value_list(text, spelling);
   }
 
-  if (!nstatv_text.empty()) {
-    nstatv = parse_nstatv(spelling, nstatv_text);
+  if (given_nstatv >= 0) {
+    nstatv = given_nstatv;
   } else if (nstatv < 0) {
     nstatv = 0;
     if (builtin) {
@@ -211,8 +204,9 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
       }
     }
   }
-  if (nstatv < 0 || nstatv > 100000)
-    throw InputError(describe_bad_value("--material " + spelling, "NSTATV", "in [0, 100000]",
+  if (nstatv < 0 || nstatv > kMaxNstatv)
+    throw InputError(describe_bad_value("--material " + spelling, "NSTATV",
+                                        "in [0, " + std::to_string(kMaxNstatv) + "]",
                                         std::to_string(nstatv)));
   return make_external_umat(library, cmname, std::move(props), nstatv);
 }
@@ -221,7 +215,7 @@ std::unique_ptr<Material> make_umat_material(const std::string& spelling,
 
 std::unique_ptr<Material> make_material(const std::string& material,
                                         const std::string& props_text) {
-  const std::string m = trim(material);
+  const std::string m = trim_blanks(material);
   if (m.rfind("umat:", 0) == 0) return make_umat_material(m, props_text);
   const MaterialInfo& info = find_material(m);
   return info.make(parse_props(info, props_text));

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/text.hpp"
 
 namespace soilprobe::dem {
 
@@ -47,12 +48,7 @@ namespace {
 void check(const std::string& where, const char* key, double v, double lo, double hi,
            bool open_low, const char* expected) {
   const bool ok = std::isfinite(v) && (open_low ? v > lo : v >= lo) && v <= hi;
-  if (!ok) {
-    std::ostringstream got;
-    got.precision(17);
-    got << v;
-    throw InputError(describe_bad_value(where, key, expected, got.str()));
-  }
+  if (!ok) throw InputError(describe_bad_value(where, key, expected, exact_number(v)));
 }
 
 constexpr double kInf = 1e300;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <type_traits>
@@ -10,6 +9,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/text.hpp"
 #include "common/provenance.hpp"
 
 namespace soilprobe::dem {
@@ -133,16 +133,10 @@ AxisControl get_axis(Reader& r, const std::string& where) {
   return c;
 }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // A loaded value that must be finite; the message names the file and the field.
 void require_finite(double v, const std::string& where, const std::string& field) {
   if (!std::isfinite(v))
-    throw InputError(where + ": " + field + " is not finite (" + num(v) + ")");
+    throw InputError(where + ": " + field + " is not finite (" + exact_number(v) + ")");
 }
 
 // The name of Gear derivative `order` of a degree of freedom called `position` (whose rate
@@ -166,14 +160,14 @@ void validate_loaded_state(const SimulationState& s, const std::string& where) {
     for (std::size_t v = 0; v < sh.vertices.size(); ++v)
       if (!sh.vertices[v].allFinite())
         throw InputError(where + ": shape of particle " + std::to_string(k) + " vertex " +
-                         std::to_string(v) + " is not finite (" + num(sh.vertices[v].x()) + ", " +
-                         num(sh.vertices[v].y()) + ")");
+                         std::to_string(v) + " is not finite (" + exact_number(sh.vertices[v].x()) + ", " +
+                         exact_number(sh.vertices[v].y()) + ")");
   }
   for (const GearState* g : {&s.particles, &s.walls}) {
     const char* what = g == &s.particles ? "particle" : "wall";
     if (!(std::isfinite(g->dt()) && g->dt() > 0.0))
       throw InputError(describe_bad_value(where, std::string(what) + " time step dt",
-                                          "a finite value > 0 [s]", num(g->dt())));
+                                          "a finite value > 0 [s]", exact_number(g->dt())));
   }
   static const char* const kParticleDof[3][2] = {
       {"position x", "velocity x"}, {"position y", "velocity y"}, {"angle", "angular velocity"}};
@@ -192,15 +186,15 @@ void validate_loaded_state(const SimulationState& s, const std::string& where) {
   for (std::size_t w = 0; w < 4; ++w)
     if (!(std::isfinite(s.wall_mass[w]) && s.wall_mass[w] > 0.0))
       throw InputError(describe_bad_value(where, std::string(kWallName[w]) + " wall mass",
-                                          "a finite value > 0 [kg/m]", num(s.wall_mass[w])));
+                                          "a finite value > 0 [kg/m]", exact_number(s.wall_mass[w])));
   // (Without walls, as in an isolated system, their positions are never read.)
   if (s.walls_enabled) {
     for (const auto& [lo, hi] : {std::pair{kLeftWall, kRightWall}, std::pair{kBottomWall, kTopWall}}) {
       const double x_lo = s.walls.position(static_cast<std::size_t>(lo));
       const double x_hi = s.walls.position(static_cast<std::size_t>(hi));
       if (!(x_lo < x_hi))
-        throw InputError(where + ": wall order: the " + kWallName[lo] + " wall at " + num(x_lo) + ", the " +
-                         kWallName[hi] + " wall at " + num(x_hi) + " (expected " + kWallName[lo] + " < " +
+        throw InputError(where + ": wall order: the " + kWallName[lo] + " wall at " + exact_number(x_lo) + ", the " +
+                         kWallName[hi] + " wall at " + exact_number(x_hi) + " (expected " + kWallName[lo] + " < " +
                          kWallName[hi] + ")");
     }
   }
@@ -214,11 +208,11 @@ void validate_loaded_state(const SimulationState& s, const std::string& where) {
     for (const auto& [name, v] : fields) require_finite(v, where, axis + name);
     if (c.ramp_time < 0 || c.period < 0)
       throw InputError(where + ": " + axis + "ramp_time and period must be >= 0 (got " +
-                       num(c.ramp_time) + ", " + num(c.period) + ")");
+                       exact_number(c.ramp_time) + ", " + exact_number(c.period) + ")");
   }
   if (!(std::isfinite(s.gravity) && s.gravity >= 0.0))
     throw InputError(describe_bad_value(where, "central gravity g_c", "a finite value >= 0 [1/s^2]",
-                                        num(s.gravity)));
+                                        exact_number(s.gravity)));
   require_finite(s.body_acceleration.x(), where, "body acceleration x");
   require_finite(s.body_acceleration.y(), where, "body acceleration y");
   if (s.fixed.size() != n)
