@@ -2,8 +2,9 @@
 // (paper "Simulation results"; DESIGN.md §8).
 //
 //   soilprobe biaxial --state sample/ --lateral 160e3 --axial-strain 0.1
-//       -> biaxial.csv (schema columns + kinetic_ratio, contacts), summary.json
-//          (friction_angle_deg, dilatancy_angle_deg, poisson_initial, peak_q_over_p, ...)
+//       -> biaxial.csv (schema columns + kinetic_ratio, contacts, p_viscous_Pa, q_viscous_Pa),
+//          summary.json (friction_angle_deg, dilatancy_angle_deg, poisson_initial,
+//          peak_q_over_p, viscous_q_share_at_peak, ...)
 //   ... --quasi-static-check   -> the test again at twice the strain rate (t0/2), and
 //                                 quasi_static_check.json comparing the q/p and e curves
 // A killed test resumes from its checkpoint (biaxial.partial.*) when run again with the
@@ -34,6 +35,22 @@ namespace fs = std::filesystem;
 std::size_t rows_to_peak(const CsvTable& t) {
   const auto r = t.column(schema::col::q_over_p);
   return static_cast<std::size_t>(std::max_element(r.begin(), r.end()) - r.begin()) + 1;
+}
+
+// The dashpots' part of the deviator (dem::run_biaxial's q_viscous_Pa) against the test's
+// peak q: at the peak row, and the largest up to it. A quasi-static test's stresses are the
+// springs'; these say how far from that the test ran.
+struct ViscousShare {
+  double at_peak = 0.0, max_to_peak = 0.0;
+};
+ViscousShare viscous_share(const CsvTable& t) {
+  const auto q = t.column(schema::col::q), qv = t.column("q_viscous_Pa");
+  const std::size_t peak = rows_to_peak(t) - 1;
+  ViscousShare v;
+  if (!(q[peak] > 0.0)) return v;
+  v.at_peak = qv[peak] / q[peak];
+  for (std::size_t k = 0; k <= peak; ++k) v.max_to_peak = std::max(v.max_to_peak, std::abs(qv[k]) / q[peak]);
+  return v;
 }
 
 class BiaxialCommand final : public cli::Command {
@@ -123,9 +140,14 @@ class BiaxialCommand final : public cli::Command {
     summary["strain_rate_per_ts"] = strain_rate_;
     summary["dem_parameters"] = dem_parameters;
     summary["initial_void_ratio"] = table.at(0, table.column_index(schema::col::void_ratio));
+    const ViscousShare viscous = viscous_share(table);
+    summary["viscous_q_share_at_peak"] = viscous.at_peak;
+    summary["viscous_q_share_max_to_peak"] = viscous.max_to_peak;
     spdlog::info("biaxial: friction angle {:.2f} deg, dilatancy angle {:.2f} deg, initial Poisson "
-                 "ratio {:.3f}, peak q/p {:.3f}",
-                 s.friction_angle_deg, s.dilatancy_angle_deg, s.poisson_initial, s.peak_q_over_p);
+                 "ratio {:.3f}, peak q/p {:.3f}; the dashpots carry {:.2g} of the peak q ({:.2g} at most "
+                 "before it)",
+                 s.friction_angle_deg, s.dilatancy_angle_deg, s.poisson_initial, s.peak_q_over_p,
+                 viscous.at_peak, viscous.max_to_peak);
     if (quasi_static_check_) {
       const auto [fast, fast_checkpoint] = run_once(2.0, "biaxial (t0/2)", "biaxial_half_t0");
       fast.write(ctx.out / "biaxial_half_t0.csv", prov);
@@ -158,6 +180,7 @@ class BiaxialCommand final : public cli::Command {
       summary["quasi_static_pre_peak_relative_change"] = pre.relative_change;
       summary["quasi_static_summaries"] = rc.to_json();
       summary["quasi_static_ok"] = rc.passed;
+      summary["viscous_q_share_at_peak_half_t0"] = viscous_share(fast).at_peak;
       spdlog::info("biaxial: quasi-static check at twice the rate: friction angle {:+.2f} deg, dilatancy "
                    "angle {:+.2f} deg, Poisson ratio {:+.1f} %, curve to the peak {:.3g} (whole curve {:.3g}): {}",
                    rc.d_friction_deg, rc.d_dilatancy_deg, 100 * rc.poisson_relative, pre.relative_change,

@@ -6,6 +6,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/response_schema.hpp"
+#include "dem/rve.hpp"
 
 namespace soilprobe::dem {
 
@@ -24,6 +25,10 @@ CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program
   std::vector<std::string> cols = schema::biaxial_columns();
   cols.push_back("kinetic_ratio");
   cols.push_back("contacts");
+  // The dashpots' part of the sample's stress (contacts and walls, sample_stress_parts): how
+  // much of the stresses above is viscous rather than carried by the springs.
+  cols.push_back("p_viscous_Pa");
+  cols.push_back("q_viscous_Pa");
   CsvTable table(cols);
   const int rows = std::max(4, program.increments);
 
@@ -57,9 +62,15 @@ CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program
     row.sigma_l_Pa = sim.wall_stress(Axis::X);
     row.void_ratio = sim.void_ratio();
     std::vector<double> v = row.values();
+    const std::size_t schema_columns = v.size();
     v.push_back(relaxation_ratios(sim).kinetic);
     v.push_back(sim.contact_count());
-    for (std::size_t k = 0; k + 2 < v.size(); ++k)  // the schema columns must be finite
+    // Compression-positive like the walls' stresses: p = -tr/2, q = (sigma_xx - sigma_yy)/2
+    // of the tension-positive tensor is (sigma_a - sigma_l)/2 of the compressive ones.
+    const Eigen::Matrix2d viscous = sample_stress_parts(sim).viscous();
+    v.push_back(-0.5 * viscous.trace());
+    v.push_back(0.5 * (viscous(0, 0) - viscous(1, 1)));
+    for (std::size_t k = 0; k < schema_columns; ++k)  // the schema columns must be finite
       if (!std::isfinite(v[k]))
         throw ComputationError("biaxial: a non-finite value in column " + table.columns()[k] +
                                " of row " + std::to_string(table.rows()));

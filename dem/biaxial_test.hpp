@@ -26,8 +26,9 @@ struct BiaxialSettings {
 };
 
 /// Runs the test on `sim` (modified: it ends at the final axial strain). The table has the
-/// schema's biaxial columns plus kinetic_ratio and contacts; its first row is the isotropic
-/// start. `progress(fraction)` is called now and then.
+/// schema's biaxial columns plus kinetic_ratio, contacts and p_viscous_Pa, q_viscous_Pa (the
+/// dashpots' part of the sample's stress, dem/rve.hpp StressParts, compression-positive);
+/// its first row is the isotropic start. `progress(fraction)` is called now and then.
 ///
 /// With a checkpoint (dem/run_checkpoint.hpp; its fingerprint must name `sim`'s start state
 /// and these settings) the test saves its state, frame and rows now and then during the

@@ -170,8 +170,15 @@ WallLoad wall_load(const Simulation& sim, int k) {
     for (int w = 0; w < 4; ++w) {
       const Eigen::Vector2d f = wall_vertex_force(w, sim.wall_position(w), sim.wall_velocity(w), y,
                                                   vy, sim.mass(k), p.k_n, p.gamma_b());
+      if (f.isZero(0.0)) continue;
+      // The spring's part of f, -k_n delta n, as wall_vertex_force computes it; the rest is the
+      // dashpot's.
+      const double delta = wall_penetration(w, sim.wall_position(w), y);
+      const Eigen::Vector2d spring = (delta > 0.0) ? Eigen::Vector2d(-p.k_n * delta * wall_outward_normal(w))
+                                                   : Eigen::Vector2d::Zero();
       load.force += f;
       load.moment += arm * f.transpose();
+      load.viscous_moment += arm * (f - spring).transpose();
     }
   }
   return load;
@@ -218,6 +225,33 @@ Eigen::Matrix2d sample_average_stress(const Simulation& sim) {
 
 Eigen::Matrix2d contact_stress(const Simulation& sim) {
   return branch_force_moment(sim, nullptr, false) / (sim.width() * sim.height());
+}
+
+StressParts sample_stress_parts(const Simulation& sim) {
+  StressParts parts;
+  for (const ContactRecord& c : sim.contacts()) {
+    // The springs' force on j, f_n n + f_t t with t = C/|C| = (-n_y, n_x) (dem/contact_law.hpp);
+    // the dashpots' is what remains of the total.
+    const Eigen::Vector2d t(-c.normal.y(), c.normal.x());
+    const Eigen::Vector2d elastic = c.normal_elastic * c.normal + c.tangential_elastic * t;
+    const Eigen::Vector2d viscous = c.force_on_j - elastic;
+    // l (x) f summed over both grains: (c - x_j) (x) F + (c - x_i) (x) (-F) = (x_i - x_j) (x) F.
+    const Eigen::Vector2d branch = sim.position(c.i) - sim.position(c.j);
+    parts.contact_elastic += branch * elastic.transpose();
+    parts.contact_viscous += branch * viscous.transpose();
+  }
+  if (sim.walls_enabled())
+    for (int k = 0; k < sim.size(); ++k) {
+      const WallLoad load = wall_load(sim, k);
+      parts.wall_elastic += load.moment - load.viscous_moment;
+      parts.wall_viscous += load.viscous_moment;
+    }
+  const double area = sim.width() * sim.height();
+  parts.contact_elastic /= area;
+  parts.contact_viscous /= area;
+  parts.wall_elastic /= area;
+  parts.wall_viscous /= area;
+  return parts;
 }
 
 Eigen::Matrix2d wall_stress_tensor(const Simulation& sim) {

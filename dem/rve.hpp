@@ -110,6 +110,9 @@ class Rve {
 struct WallLoad {
   Eigen::Vector2d force = Eigen::Vector2d::Zero();
   Eigen::Matrix2d moment = Eigen::Matrix2d::Zero();
+  /// The part of `moment` from the vertex dashpots -gamma_b m v_b (the rest is the elastic
+  /// -k_n delta n) [N].
+  Eigen::Matrix2d viscous_moment = Eigen::Matrix2d::Zero();
 };
 WallLoad wall_load(const Simulation& sim, int k);
 
@@ -121,6 +124,27 @@ Eigen::Matrix2d sample_average_stress(const Simulation& sim);
 /// The part of sample_average_stress the contacts between grains carry (no wall loads): the
 /// stress of the bulk, without the layer along the walls [Pa].
 Eigen::Matrix2d contact_stress(const Simulation& sim);
+
+/// The sample's stress split by what carries it (tension-positive, each over the area W H
+/// inside the frame) [Pa]. The paper's stress is the one its springs carry: at a
+/// quasi-static state the viscous parts vanish and `elastic()` equals the wall stress; their
+/// size along a test is how far the test is from quasi-static (at the adopted damping they
+/// are below 1e-3 of the deviator, docs/dem-experiments.md "Damping").
+///  - contact_elastic: the contact springs, f_n n + f_t t (the Coulomb-capped f_t);
+///  - contact_viscous: the contacts' dashpots, -m (gamma_n v_n n + gamma_t v_t t);
+///  - wall_elastic:    the walls' springs at the vertices inside them, -k_n delta n;
+///  - wall_viscous:    the walls' vertex dashpots, -gamma_b m v_b.
+/// Their sum is sample_average_stress (to rounding).
+struct StressParts {
+  Eigen::Matrix2d contact_elastic = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d contact_viscous = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d wall_elastic = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d wall_viscous = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d elastic() const { return contact_elastic + wall_elastic; }
+  Eigen::Matrix2d viscous() const { return contact_viscous + wall_viscous; }
+  Eigen::Matrix2d total() const { return elastic() + viscous(); }
+};
+StressParts sample_stress_parts(const Simulation& sim);
 
 /// The stress the walls exert: diag(-sigma_x, -sigma_y) from wall_stress() (tension-positive).
 Eigen::Matrix2d wall_stress_tensor(const Simulation& sim);

@@ -194,6 +194,49 @@ TEST(CompactedPacking, IsDenseAndRelaxedAndItsCompactionDoesNotGrowWithTheSize) 
   }
 }
 
+// sample_stress_parts (dem/rve.hpp): the stress split into the springs' and the dashpots'
+// parts of the contacts and the walls. The parts add up to the averaged stress; at rest the
+// dashpots carry nothing; and under the same motion (an axial compression, whose velocities
+// the imposed rate sets) doubling the contacts' damping rates doubles their dashpots' part,
+// while the springs' part stays the stress of the contact network.
+TEST(StressParts, AddUpToTheAveragedStressVanishAtRestAndScaleWithTheDamping) {
+  const double p = CompactionOptions{}.confining_pressure;
+  {
+    // One step from rest: the dashpots see only the velocities one step of the unbalanced
+    // forces gives.
+    Simulation at_rest = compacted_10x10().simulation;
+    at_rest.stop_motion();
+    at_rest.step();
+    const StressParts parts = sample_stress_parts(at_rest);
+    EXPECT_LT((parts.total() - sample_average_stress(at_rest)).cwiseAbs().maxCoeff(), 1e-9 * p);
+    EXPECT_LT(parts.viscous().cwiseAbs().maxCoeff(), 1e-4 * p);
+    EXPECT_GT(-0.5 * parts.elastic().trace(), 0.9 * p);
+  }
+  std::array<StressParts, 2> parts;
+  for (int doubled = 0; doubled < 2; ++doubled) {
+    Simulation sim = compacted_10x10().simulation;
+    const DemParameters& d = sim.parameters();
+    // The adopted reading's relaxation times (10 and 2 t_s, dem/parameters.hpp), halved for
+    // damping rates doubled.
+    const double f = doubled ? 0.5 : 1.0;
+    sim.set_control_parameters(f * 10.0, f * 2.0, 1000.0, d.dt_ratio);
+    sim.set_axis_control(Axis::X, AxisControl::constant_stress(p));
+    sim.set_axis_control(Axis::Y, AxisControl::displacement(2e-4 * sim.height() / d.t_s()));
+    sim.advance_to(sim.time() + 5.0 * d.t_s());
+    parts[doubled] = sample_stress_parts(sim);
+    EXPECT_LT((parts[doubled].total() - sample_average_stress(sim)).cwiseAbs().maxCoeff(), 1e-9 * p);
+  }
+  // Deviatoric parts (sigma_xx - sigma_yy)/2 (tension-positive: > 0 under axial compression).
+  auto q = [](const Eigen::Matrix2d& s) { return 0.5 * (s(0, 0) - s(1, 1)); };
+  std::printf("[ measured ] 10 x 10, axial rate 2e-4/t_s: contact dashpots' q %.4g -> %.4g Pa, "
+              "walls' %.4g -> %.4g Pa, springs' %.4g -> %.4g Pa (contact damping x1 -> x2)\n",
+              q(parts[0].contact_viscous), q(parts[1].contact_viscous), q(parts[0].wall_viscous),
+              q(parts[1].wall_viscous), q(parts[0].elastic()), q(parts[1].elastic()));
+  EXPECT_GT(q(parts[0].contact_viscous), 1e-3 * p);
+  EXPECT_NEAR(q(parts[1].contact_viscous) / q(parts[0].contact_viscous), 2.0, 0.3);
+  EXPECT_NEAR(q(parts[1].elastic()) / q(parts[0].elastic()), 1.0, 0.2);
+}
+
 // contact_stress (dem/rve.hpp), what the compaction's pause reads: the averaged stress
 // without the wall loads, whose trace is the branch-vector sum sum f . (x_j - x_i).
 TEST(ContactStress, IsTheAveragedStressWithoutTheWallLoadsAndCarriesMostOfIt) {
