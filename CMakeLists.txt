@@ -3,7 +3,7 @@ project(soilprobe VERSION 0.1.0 LANGUAGES C CXX)
 
 # ---------------------------------------------------------------------------
 # soilprobe: from a DEM of polygon packings to calibrated continuum laws.
-# One library per module of the design card (../shared/DESIGN.md):
+# One library per module (docs/design.md, "What flows where"):
 #   common/        conventions, provenance, atomic files, CLI framework
 #   dem/           2D DEM engine of Voronoi polygons
 #   constitutive/  material routines (UMAT ABI) and the point driver

@@ -1,4 +1,4 @@
-// MPI for the DEM campaigns (`mpirun -n K soilprobe probe|stairs|yield ...`; DESIGN.md §8):
+// MPI for the DEM campaigns (`mpirun -n K soilprobe probe|stairs|yield ...`; docs/dem-experiments.md):
 // every rank computes its share of the runs (dem::CampaignOptions::rank/ranks: run k goes
 // to rank k % K), the results are gathered on rank 0, which writes the merged output. The
 // ranks may be on different machines: nothing is exchanged through the file system.

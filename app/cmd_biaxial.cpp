@@ -1,5 +1,5 @@
 // soilprobe biaxial: biaxial compression of a DEM sample at constant lateral stress
-// (paper "Simulation results"; DESIGN.md §8).
+// (paper "Simulation results"; docs/dem-experiments.md, "Biaxial test").
 //
 //   soilprobe biaxial --state sample/ --lateral 160e3 --axial-strain 0.1
 //       -> biaxial.csv (schema columns + kinetic_ratio, contacts), summary.json

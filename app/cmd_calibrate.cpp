@@ -1,6 +1,6 @@
 // soilprobe calibrate: fits the two incremental theories and the material laws to
 // DEM (or point-driver) results, with standard errors, and writes params.json
-// (DESIGN.md §5, §6, §8; docs/calibration.md).
+// (docs/calibration.md; file contracts in docs/design.md, "Data contracts").
 //
 //   soilprobe calibrate --envelope envelope.csv --out DIR
 //       local fits (elasto-plastic vs hypoplastic) of each envelope, second-order work;

@@ -1,6 +1,6 @@
 // soilprobe drive: the point driver (constitutive/point_driver.hpp) runs one of the DEM's
 // loading programs on a material law and writes the same files and columns as the DEM
-// subcommand of that name (DESIGN.md §1, §8; common/response_schema.hpp):
+// subcommand of that name (docs/point-driver.md; common/response_schema.hpp):
 //
 //   soilprobe drive --material M --props P biaxial --lateral 160e3 --axial-strain 0.1
 //       -> biaxial.csv, summary.json

@@ -1,5 +1,5 @@
-// soilprobe fem: the deal.II plane-strain biaxial test with any material law (issue 7,
-// DESIGN.md §8, docs/fem-demo.md). Compiled always; without deal.II
+// soilprobe fem: the deal.II plane-strain biaxial test with any material law
+// (docs/fem-demo.md, docs/command-line.md). Compiled always; without deal.II
 // (SOILPROBE_WITH_DEALII=OFF) it keeps its options and --help but refuses to run.
 //
 //   soilprobe fem --material M [--props P] --lateral P --axial-strain E --out DIR

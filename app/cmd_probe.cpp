@@ -1,5 +1,5 @@
 // soilprobe probe: the strain response envelope of a DEM sample (paper "Incremental
-// response"; DESIGN.md §8). Brings the sample to (p, q) (isotropic, then constant lateral
+// response"; docs/dem-experiments.md). Brings the sample to (p, q) (isotropic, then constant lateral
 // stress), relaxes it strictly, and probes every direction from a clone of that state as a
 // resumable parallel campaign.
 //

@@ -1,4 +1,4 @@
-// soilprobe run: the paper's whole study as one resumable pipeline (DESIGN.md §1, §8):
+// soilprobe run: the paper's whole study as one resumable pipeline (docs/pipeline.md):
 //
 //   sample -> DEM biaxial tests at several lateral pressures -> DEM probe campaign
 //   (envelopes at several (p, q) states) -> DEM stair and yield tests -> calibration

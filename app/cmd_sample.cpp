@@ -1,5 +1,5 @@
 // soilprobe sample: Voronoi polygons, consolidation under a central field, cyclic
-// densification to a target void ratio (paper Sec. "Sample preparation", DESIGN.md §3).
+// densification to a target void ratio (paper Sec. "Sample preparation", docs/dem-engine.md).
 // Writes sample.json (statistics, void ratio, provenance), sample.state (the whole
 // simulation state, dem/state_file.hpp) and sample.vtk (polygons and contact forces).
 #include <cmath>

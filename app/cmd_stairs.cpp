@@ -1,5 +1,5 @@
 // soilprobe stairs: the superposition test of a DEM sample (paper "Superposition
-// principle"; DESIGN.md §8; dem/stair_test.hpp). The same options, files and columns as
+// principle"; docs/dem-experiments.md; dem/stair_test.hpp). The same options, files and columns as
 // `soilprobe drive stairs`, so `soilprobe calibrate --stairs` reads either:
 //
 //   soilprobe stairs --state sample/ --p 640e3 --extent 0.4 --steps 0.4,0.2,0.1,0.05

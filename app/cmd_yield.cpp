@@ -1,5 +1,5 @@
 // soilprobe yield: Tatsuoka's yield-surface procedure on a DEM sample (paper "Yield
-// function"; DESIGN.md §8; dem/yield_probe.hpp). The same options, files and columns as
+// function"; docs/dem-experiments.md; dem/yield_probe.hpp). The same options, files and columns as
 // `soilprobe drive yield`, so `soilprobe calibrate --yield` reads either:
 //
 //   soilprobe yield --state sample/ --p 160e3 --q 80e3 --unload 0.1 --reload 0.3 --directions 24

@@ -1,5 +1,5 @@
 // Options shared by the DEM experiment subcommands (biaxial, probe, stairs, yield;
-// DESIGN.md §8): the start state, the loading time, the relaxation criterion, the RVE,
+// docs/dem-experiments.md): the start state, the loading time, the relaxation criterion, the RVE,
 // the parallel campaign. Their names mirror `soilprobe drive PROGRAM` where both exist.
 #pragma once
 

@@ -3,7 +3,7 @@
 //
 // The covariance of the estimates comes from ceres::Covariance, which returns (J^T J)^-1
 // evaluated at the optimum, i.e. the covariance for residuals of UNIT variance
-// (DESIGN.md §7). Our residuals have an unknown common variance s^2, estimated from the
+// (docs/design.md). Our residuals have an unknown common variance s^2, estimated from the
 // fit itself, s^2 = RSS / (n - k); the reported covariance is s^2 (J^T J)^-1, and the
 // 95 % interval uses the Student-t quantile with n - k degrees of freedom.
 //

@@ -1,7 +1,7 @@
 // A strain response envelope at one stress state: N stress probes (dp, dq) of the same
 // amplitude in directions theta and their strain responses (de, dgamma) (paper Sec.
 // "Incremental response"). This is what `soilprobe probe` and `soilprobe drive ... probe`
-// write as envelope.csv (DESIGN.md §8), and what the local fits consume.
+// write as envelope.csv (docs/design.md, "Data contracts"), and what the local fits consume.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,7 +12,7 @@
 
 namespace soilprobe::calibration {
 
-/// Column names of envelope.csv (DESIGN.md §8).
+/// Column names of envelope.csv (docs/design.md, "Data contracts").
 namespace envelope_columns {
 inline constexpr const char* theta_deg = "theta_deg";
 inline constexpr const char* dp = "dp_Pa";

@@ -1,4 +1,4 @@
-// The two incremental theories of the paper (Sec. "Incremental theory", DESIGN.md §5)
+// The two incremental theories of the paper (Sec. "Incremental theory", docs/calibration.md)
 // written at ONE stress state in the plane of the biaxial measures, where a stress
 // increment is (dp, dq) and its strain response (de, dgamma) (conventions.hpp: both
 // compression-positive, dp*de + dq*dgamma the second-order work).

@@ -1,6 +1,6 @@
 // Global fits of a material law to incremental responses and biaxial curves together, by
 // running the point driver (constitutive/point_driver.hpp) inside the cost function
-// (issue 6; DESIGN.md §5, §7). The same loading programs the DEM ran are replayed on the
+// (docs/calibration.md). The same loading programs the DEM ran are replayed on the
 // law with trial parameters; the residuals are the differences of the measured and the
 // driven responses:
 //   * each envelope: (de, dgamma) of every probe direction;

@@ -1,5 +1,5 @@
 // params.json, the calibrated-parameter contract between calibration, the material
-// routines and the FE demo (DESIGN.md §6, §8; schema in the project's common brief):
+// routines and the FE demo (docs/design.md, "Data contracts"; docs/calibration.md):
 //
 //   { "provenance": {...},
 //     "models": { "<name>": { "material", "cmname", "props": [PROPS in UMAT order],

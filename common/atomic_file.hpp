@@ -1,4 +1,4 @@
-// Atomic result files (DESIGN.md §6): a result is written to a temporary file in the same
+// Atomic result files (docs/design.md): a result is written to a temporary file in the same
 // directory, flushed to disk, then renamed over the target. A killed run never leaves a
 // half-written result behind, and an existing result is never lost to a failed rewrite.
 #pragma once

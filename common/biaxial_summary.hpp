@@ -1,4 +1,4 @@
-// The summary of a biaxial test (paper "Simulation results"; DESIGN.md §5, §8): friction
+// The summary of a biaxial test (paper "Simulation results"; docs/point-driver.md): friction
 // angle, dilatancy angle, initial Poisson ratio and peak stress ratio, computed the same way
 // from any biaxial table (DEM, point driver, FE), so that the numbers are comparable.
 //

@@ -1,4 +1,4 @@
-// The subcommand framework of the `soilprobe` executable (DESIGN.md §8).
+// The subcommand framework of the `soilprobe` executable (docs/command-line.md).
 //
 // Each subcommand is a Command. It declares its options once through CommandOptions,
 // which binds them both to the command line (CLI11) and to the keys of a TOML

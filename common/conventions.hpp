@@ -1,4 +1,4 @@
-// The one source of truth for soilprobe's conventions (../shared/DESIGN.md §2).
+// The one source of truth for soilprobe's conventions (docs/conventions.md).
 //
 //  * SI units everywhere. The DEM is 2D: forces per unit thickness (N/m), masses per unit
 //    thickness (kg/m), stresses and contact stiffnesses in Pa.

@@ -1,4 +1,4 @@
-// The loading programs of soilprobe, described once (DESIGN.md §1) so that the DEM
+// The loading programs of soilprobe, described once (docs/design.md) so that the DEM
 // (dem/, subcommands biaxial, probe, stairs, yield) and the point driver
 // (constitutive/point_driver.hpp, `soilprobe drive`) run the same experiments and write
 // files of the same schema (common/response_schema.hpp).
@@ -72,7 +72,7 @@ struct BiaxialCompression {
 /// amplitude * at.p_Pa in direction theta: dp = A p cos(theta), dq = A p sin(theta).
 struct StressProbe {
   StressPoint at;
-  double amplitude = 1e-4;   ///< relative to p (DESIGN.md §8: `--amplitude` is relative to p)
+  double amplitude = 1e-4;   ///< relative to p (`--amplitude`, docs/command-line.md)
   double theta_rad = 0.0;
   int increments = 10;       ///< point driver only
   double dp_Pa() const;

@@ -1,6 +1,6 @@
 // A resumable pipeline of stages, each a set of independent jobs, each job one run of a
 // `soilprobe` subcommand in its own output folder (the main job `soilprobe run`,
-// DESIGN.md §8).
+// docs/pipeline.md).
 //
 // Resumability and skipping work like a build system's:
 //  * a job's KEY is the SHA-256 of its command line (output paths relative to the run

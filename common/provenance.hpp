@@ -1,4 +1,4 @@
-// Provenance of every result file (DESIGN.md §6): tool version (git describe), the full
+// Provenance of every result file (docs/design.md): tool version (git describe), the full
 // configuration, seed, date, command line and the SHA-256 of each input file.
 #pragma once
 

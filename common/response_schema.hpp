@@ -1,6 +1,6 @@
 // The files every experiment writes, whoever runs it: the DEM subcommands (biaxial, probe,
 // stairs, yield), `soilprobe drive` (the point driver on a law) and `soilprobe fem`
-// (DESIGN.md §1, §6, §8). Column names and JSON keys live here ONLY: writers build their
+// (docs/design.md). Column names and JSON keys live here ONLY: writers build their
 // tables with the *_table() functions and fill them through the row structs; readers look
 // columns up by these names (CsvTable::column). Nobody retypes a column name.
 //

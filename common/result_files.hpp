@@ -1,4 +1,4 @@
-// Result files with provenance, written atomically (DESIGN.md §6).
+// Result files with provenance, written atomically (docs/design.md, "Data contracts").
 //
 //  * CSV: leading comment lines "# provenance: {json}" then a header row whose column
 //    names carry units (p_Pa, gamma), then rows. Read with pandas.read_csv(comment='#')

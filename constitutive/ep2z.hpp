@@ -1,5 +1,5 @@
 // `ep2z` (CMNAME SP_EP2Z): the paper's elasto-plastic law with two tensorial zones
-// (Alonso-Marroquin & Herrmann, Eq. elasto-plastic; DESIGN.md §5):
+// (Alonso-Marroquin & Herrmann, Eq. elasto-plastic; docs/material-laws.md):
 //
 //   deps = D^-1 dsigma + (1/h) <phi . dsigma> psi
 //

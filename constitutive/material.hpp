@@ -1,4 +1,4 @@
-// The material-point interface of soilprobe (DESIGN.md §2, §5): one C++ class per law,
+// The material-point interface of soilprobe (docs/material-laws.md): one C++ class per law,
 // the same contract as an Abaqus UMAT so that the Abaqus entry point (umat_abi.cpp), the
 // point driver, the calibration and the FE demo all call laws the same way.
 //

@@ -1,5 +1,5 @@
 // make_material(): the one place where the command-line spelling of a material
-// (`--material M --props P`, DESIGN.md §8) becomes a Material object.
+// (`--material M --props P`, docs/command-line.md) becomes a Material object.
 //
 //   M = elastic | elastic-p | ep2z | drucker-prager | wu-bauer | von-wolffersdorff
 //       -> find_material(M).make(parse_props(info, P))          (material_registry.cpp)

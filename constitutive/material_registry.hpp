@@ -1,5 +1,5 @@
 // Materials by name, as the command line spells them everywhere a law is used
-// (`drive`, `calibrate`, `fem`; DESIGN.md §8):
+// (`drive`, `calibrate`, `fem`; docs/command-line.md):
 //   --material elastic | elastic-p | ep2z | drucker-prager | wu-bauer | von-wolffersdorff
 //            | umat:LIB.so:CMNAME
 //   --props    name=value,name=value,...   or   a params.json written by `calibrate`

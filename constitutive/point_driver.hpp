@@ -1,6 +1,6 @@
 // The point driver: runs the loading programs of common/loading_program.hpp on any
 // Material (constitutive/material.hpp) at a single material point, and writes the tables
-// of common/response_schema.hpp, the same files the DEM writes (DESIGN.md §1).
+// of common/response_schema.hpp, the same files the DEM writes (docs/design.md).
 //
 // Mechanics. A material is strain-driven: given a strain increment it returns the stress.
 // A loading program prescribes, per Voigt component, either the strain increment

@@ -1,5 +1,5 @@
 // The biaxial test of the DEM (paper "Simulation results"; loading::BiaxialCompression of
-// common/loading_program.hpp; DESIGN.md §8): isotropic compression to p = sigma_l, then
+// common/loading_program.hpp; docs/dem-experiments.md): isotropic compression to p = sigma_l, then
 // axial compression under displacement control of the top and bottom walls at a constant
 // axial strain rate while the side walls hold sigma_l, to the final axial strain.
 //

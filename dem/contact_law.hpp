@@ -1,4 +1,4 @@
-// The contact law between two polygons (paper Sec. "Contact forces", DESIGN.md §3).
+// The contact law between two polygons (paper Sec. "Contact forces", docs/dem-engine.md).
 //
 // Given the overlap of polygons i and j (area A, centroid c, contact line C with the
 // tangent t = C/|C| and the normal n = (C_y, -C_x)/|C| pointing from i into j), the force

@@ -721,7 +721,7 @@ bool topology_of_clip(const TaggedPolygon& p, double noise, ContactTopology* t) 
 // separating edge of b comes after an edge that cuts a, or that only an edge of a separates (a
 // corner of b pointing at a's side, so that a straddles both edge lines of b at that corner),
 // got no hint and was clipped until empty at every step: 15-21 % of the narrow phase's calls
-// in the relaxed packings (docs/dem-engine.md, Performance, "Session 16").
+// in the relaxed packings (docs/dem-geometry.md, "Separating-edge hints").
 constexpr double kHintUlpsOnB = 0x1p9, kHintUlpsOnA = 0x1p20;
 static_assert(kHintSeparationUlps * kHintSeparationUlps >= 2.0 * kHintUlpsOnA * kHintUlpsOnA &&
                   kHintUlpsOnA >= kHintUlpsOnB,

@@ -1,5 +1,5 @@
 // The narrow phase of the DEM: the exact intersection of two convex polygons and the
-// contact line of the paper (Sec. "Contact forces"; DESIGN.md §3).
+// contact line of the paper (Sec. "Contact forces"; docs/dem-geometry.md).
 //
 // Mechanics. Two overlapping rigid polygons i (here: a) and j (b) repel each other with
 // f_n = k_n A / L_c along the contact normal n, applied at the centroid of the overlap

@@ -1,5 +1,5 @@
 // The start state of a DEM experiment (`--state F` of biaxial, probe, stairs, yield;
-// DESIGN.md §8): a state file (dem/state_file.hpp), or a folder written by `soilprobe sample`
+// docs/design.md): a state file (dem/state_file.hpp), or a folder written by `soilprobe sample`
 // in which the state file is found by its content (the magic "SPDEMST"), so the folder
 // layout of `sample` may change without breaking the experiments.
 #pragma once

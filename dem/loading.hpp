@@ -1,5 +1,5 @@
 // Driving a DEM sample through its walls: the loading programs the experiments use
-// (paper Sec. "Simulation results"; DESIGN.md §3).
+// (paper Sec. "Simulation results"; docs/dem-engine.md).
 //
 //  * smooth_stress_ramp(): from the current wall stresses to new ones with the paper's
 //    modulation r(t) = (1 - cos(2 pi t / t0))/2 over t in [0, t0/2];

@@ -1,4 +1,4 @@
-// Parameters of the DEM model (paper Sec. "Molecular dynamics simulation", DESIGN.md §3).
+// Parameters of the DEM model (paper Sec. "Molecular dynamics simulation", docs/dem-engine.md).
 //
 // The model is scale invariant: apart from the time step, the response depends only on
 // the control parameters alpha1..alpha4, the stiffness ratio zeta = k_t/k_n, the friction
@@ -12,7 +12,7 @@
 // t_n = 1/gamma_n = alpha1 t_s, t_t = 1/gamma_t = alpha2 t_s, t_b = 1/gamma_b = alpha3 t_s,
 // the loading time t0 = alpha4 t_s, and the time step dt = dt_ratio t_s.
 //
-// 2D units (DESIGN.md §2): forces per unit thickness [N/m], masses per unit thickness
+// 2D units (docs/conventions.md): forces per unit thickness [N/m], masses per unit thickness
 // [kg/m] (m = rho A), stresses and stiffnesses [Pa].
 #pragma once
 

@@ -33,7 +33,7 @@ struct PolygonShape {
   /// inertia per unit thickness is I = rho * polar_moment.
   double polar_moment = 0.0;
   /// Radius of the disk of equal area, R = sqrt(area / pi) [m]: the R of
-  /// L_c = 2 R_i R_j / (R_i + R_j) in f_n = k_n A / L_c (DESIGN.md §3).
+  /// L_c = 2 R_i R_j / (R_i + R_j) in f_n = k_n A / L_c (docs/design.md).
   double equivalent_radius = 0.0;
   /// Largest vertex distance from the centroid [m]: the radius of the bounding circle used
   /// by the broad phase.

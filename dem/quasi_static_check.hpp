@@ -1,5 +1,5 @@
 // The quasi-static check (paper "Discrete model": the loading time t0 is long enough when
-// halving it changes the response by less than 5 %; DESIGN.md §3). Two runs of the same
+// halving it changes the response by less than 5 %; docs/dem-experiments.md). Two runs of the same
 // experiment, one with t0 and one with t0/2, compared by
 //
 //     relative change = max_k |d eps_k(t0) - d eps_k(t0/2)| / max_k |d eps_k(t0)|,

@@ -1,5 +1,5 @@
 // Relaxation to static equilibrium for the DEM experiments (paper "Simulation results":
-// every loading between two stress states is followed by relaxation; DESIGN.md §3).
+// every loading between two stress states is followed by relaxation; docs/dem-experiments.md).
 //
 // The walls keep their program (a constant stress after a ramp) and the simulation runs
 // until, at a check (every check_interval_ratio t_s), all three dimensionless measures hold:

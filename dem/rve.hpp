@@ -1,5 +1,5 @@
 // Homogenization over a representative volume element (paper Sec. "Homogenization",
-// DESIGN.md §4): the averaged stress from contact forces and branch vectors, and the
+// docs/dem-experiments.md): the averaged stress from contact forces and branch vectors, and the
 // incremental deformation gradient, strain and rotation from the RVE's outer contour with
 // the grains' rotations.
 //

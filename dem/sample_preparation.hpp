@@ -1,4 +1,4 @@
-// Preparation of a dense polygon packing (paper Sec. "Sample preparation"; DESIGN.md §3).
+// Preparation of a dense polygon packing (paper Sec. "Sample preparation"; docs/dem-engine.md).
 //
 //  1. Shapes: the periodic Voronoi cells of one random point per cell of an nx x ny square
 //     lattice of side ell (dem/voronoi.hpp).

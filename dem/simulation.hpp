@@ -1,5 +1,5 @@
 // The particle system of the DEM and its time step (paper Sec. "Molecular dynamics
-// simulation", DESIGN.md §3).
+// simulation", docs/dem-engine.md).
 //
 // A Simulation owns N rigid convex polygons (shape, position, orientation and the six
 // Gear derivatives of x, y, phi), the frame of four walls (their Gear derivatives, masses

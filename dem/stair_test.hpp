@@ -1,4 +1,4 @@
-// The superposition test of the DEM (paper "Superposition principle"; DESIGN.md §1;
+// The superposition test of the DEM (paper "Superposition principle"; docs/dem-experiments.md;
 // loading::StairPath of common/loading_program.hpp): from a relaxed state at `from`, a
 // stair-like path of alternating isotropic (dp = ds) and pure-shear (dq = ds) steps up to
 // (from.p + extent, from.q + extent), for several step sizes ds, and the proportional path

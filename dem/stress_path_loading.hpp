@@ -1,5 +1,5 @@
 // Stress paths of the DEM experiments, in the shared loading vocabulary
-// (common/loading_program.hpp; paper "Simulation results"; DESIGN.md §1, §3).
+// (common/loading_program.hpp; paper "Simulation results"; docs/dem-experiments.md).
 //
 // Every move between two stress states is the paper's smooth ramp of the wall stresses,
 // sigma(t) = sigma_i + (sigma_f - sigma_i) r(t), r(t) = (1 - cos(2 pi t/t0))/2 over t0/2

@@ -1,5 +1,5 @@
-// Stress probes and strain response envelopes (paper "Incremental response"; DESIGN.md §1,
-// §2, §8; loading::StressProbe / loading::ProbeEnvelope of common/loading_program.hpp).
+// Stress probes and strain response envelopes (paper "Incremental response"; docs/dem-experiments.md;
+// loading::StressProbe / loading::ProbeEnvelope of common/loading_program.hpp).
 //
 // A probe starts from a COPY of a relaxed state at (p, q) (a clone: numerical simulations
 // allow the same sample to be loaded many times), ramps the wall stresses by

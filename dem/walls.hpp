@@ -1,5 +1,5 @@
 // The rectangular frame of four walls that confines a sample (paper Sec. "Molecular
-// dynamics simulation" and "Sample preparation", DESIGN.md §3).
+// dynamics simulation" and "Sample preparation", docs/dem-engine.md).
 //
 // Each wall is an infinite straight line that moves along its normal only: the left and
 // right walls at x = x_L, x_R, the bottom and top walls at y = y_B, y_T. A wall has a mass

@@ -1,4 +1,4 @@
-// Tatsuoka's yield-surface procedure on the DEM (paper "Yield function"; DESIGN.md §1;
+// Tatsuoka's yield-surface procedure on the DEM (paper "Yield function"; docs/dem-experiments.md;
 // loading::YieldProbing of common/loading_program.hpp): load at constant lateral stress to
 // the yield point, unload along theta = 225 deg by `unload`, and from that unloaded state
 // (cloned) reload in each direction theta by a stress distance `reload_length`.

@@ -1,4 +1,4 @@
-# soilprobe_fem: the deal.II plane-strain biaxial FE demo (issue 7, DESIGN.md §7).
+# soilprobe_fem: the deal.II plane-strain biaxial FE demo (docs/fem-demo.md).
 #
 # The public headers (biaxial_problem.hpp, imperfection.hpp, localization.hpp,
 # biaxial_output.hpp) do not include deal.II, so everything that links soilprobe_fem

@@ -1,4 +1,4 @@
-// The result files of `soilprobe fem` (DESIGN.md §6, §8), written atomically with
+// The result files of `soilprobe fem` (docs/fem-demo.md), written atomically with
 // provenance by rank 0:
 //   biaxial.csv       the schema's biaxial columns (common/response_schema.hpp), then the
 //                     FE extras: newton_iterations, max_shear_strain,

@@ -1,5 +1,5 @@
-// The plane-strain biaxial test as a finite-element boundary-value problem (issue 7,
-// DESIGN.md §1, §7): the continuum counterpart of the DEM biaxial test, run with any
+// The plane-strain biaxial test as a finite-element boundary-value problem
+// (docs/fem-demo.md): the continuum counterpart of the DEM biaxial test, run with any
 // material law behind constitutive/material.hpp.
 //
 //            u_y = -eps_a H (top platen: displacement-controlled, smooth: t_x = 0)

@@ -1,4 +1,4 @@
-// VTU output of the FE biaxial problem for ParaView (DESIGN.md §6): the displacement as a
+// VTU output of the FE biaxial problem for ParaView (docs/fem-demo.md): the displacement as a
 // nodal vector field and any number of named cell fields (quadrature-point averages).
 // Under MPI every rank writes its own piece and rank 0 the .pvtu record that joins them;
 // each file is written atomically (common/atomic_file.hpp). A .pvd record of all

@@ -1,4 +1,4 @@
-// The one place where the FE problem meets the material interface (DESIGN.md §2): deal.II
+// The one place where the FE problem meets the material interface (docs/conventions.md): deal.II
 // strain tensors become Abaqus Voigt vectors of plane strain (NTENS = 4: 11, 22, 33, 12,
 // engineering shear, eps_33 = 0) and the law's stress and tangent come back as the
 // in-plane Voigt block (11, 22, 12) that the assembly works with. Index maps and shear

@@ -1,4 +1,4 @@
-// The executable's contract (DESIGN.md §8): --version, --help per subcommand, and
+// The executable's contract (docs/command-line.md): --version, --help per subcommand, and
 // non-zero exits with a message naming the culprit for bad command lines and configs.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// `soilprobe fem` end to end (DESIGN.md §8): the files it writes, with the schema's
+// `soilprobe fem` end to end (docs/fem-demo.md): the files it writes, with the schema's
 // columns, and the same curve from a serial run and a 2-rank MPI run.
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // Chromium) with every image loaded and no console message.
 //
 // The run folder is made in seconds with the point driver instead of the DEM: `soilprobe
-// drive` writes the same files and columns as the DEM subcommands (DESIGN.md §8), so the
+// drive` writes the same files and columns as the DEM subcommands (docs/design.md), so the
 // report cannot tell them apart, and every section (five envelope states for h(p,q), three
 // lateral pressures for the failure line, stairs, yield) gets its input.
 #include <gtest/gtest.h>
