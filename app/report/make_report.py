@@ -49,6 +49,8 @@ PAPER = {
     "friction_angle_deg": ("30-40", "Sec. IV.C Molecular dynamics simulation"),
     "dilatancy_angle_deg": ("10-20", "Sec. IV.C Molecular dynamics simulation"),
     "poisson_initial": ("0.07", "Sec. IV.C Molecular dynamics simulation"),
+    "viscous_q_share_at_peak": ("~0 (t0 long enough for a quasi-static response)",
+                                "Sec. IV.C Molecular dynamics simulation"),
     "h0": ("14.5 +- 0.05 (units not stated; MPa if p0 = 1 MPa is meant)", "Sec. VI Instabilities, Eq. (hardening2)"),
     "q0": ("0.85 +- 0.05 (units not stated; MPa if p0 = 1 MPa is meant)", "Sec. VI Instabilities, Eq. (hardening2)"),
     "eta": ("2.7 +- 0.04", "Sec. VI Instabilities, Eq. (hardening2)"),
@@ -199,6 +201,10 @@ def implausible(key, value):
         return "not positive: the test never dilated"
     if key == "tolerance" and value <= 0:
         return "a verdict made with zero tolerance"
+    # The dashpots' share of a DEM test's peak q (dem/rve.hpp StressParts): a quasi-static
+    # test's stress is its springs'; at the adopted damping and rate the share is ~0.2 %.
+    if key == "viscous_q_share_at_peak" and abs(value) > 0.01:
+        return "the dashpots carry over 1 % of q: not a quasi-static stress"
     return None
 
 
@@ -412,13 +418,16 @@ def section_biaxial(run):
                      s.get("lateral_Pa"), flagged("friction_angle_deg", s.get("friction_angle_deg")),
                      flagged("dilatancy_angle_deg", s.get("dilatancy_angle_deg")),
                      flagged("poisson_initial", s.get("poisson_initial")), s.get("peak_q_over_p"),
+                     flagged("viscous_q_share_at_peak", s.get("viscous_q_share_at_peak"))
+                     if "viscous_q_share_at_peak" in s else "",
                      s.get("quasi_static_ok"), ended])
     if rows:
         rows.append(["paper (DEM)", "dem", "", PAPER["friction_angle_deg"][0], PAPER["dilatancy_angle_deg"][0],
-                     PAPER["poisson_initial"][0], "", "", ""])
+                     PAPER["poisson_initial"][0], "", "", "", ""])
         out += table_html(["run", "material", "lateral [Pa]", "friction angle [deg]",
                            "dilatancy angle [deg]", "initial Poisson ratio", "peak q/p",
-                           "quasi-static check passed", "ended early"], rows)
+                           "dashpots' share of the peak q", "quasi-static check passed",
+                           "ended early"], rows)
         out += f"<p class='ref'>Paper values: {html.escape(PAPER['friction_angle_deg'][1])}.</p>"
     return out + src.html()
 
@@ -815,7 +824,8 @@ def section_paper(run):
         dem.append((os.path.relpath(path, run), read_json(path)))
     for key, label in [("friction_angle_deg", "friction angle [deg]"),
                        ("dilatancy_angle_deg", "dilatancy angle [deg]"),
-                       ("poisson_initial", "initial Poisson ratio")]:
+                       ("poisson_initial", "initial Poisson ratio"),
+                       ("viscous_q_share_at_peak", "dashpots' share of the peak q")]:
         vals = [(r, d[key]) for r, d in dem if isinstance(d.get(key), (int, float))]
         ours = ", ".join(flagged(key, float(v)) for _, v in vals) if vals else None
         add(label + " (per lateral pressure)", ours, key, ", ".join(r for r, _ in vals))

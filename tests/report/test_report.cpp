@@ -227,7 +227,8 @@ TEST(ReportInputs, AMissingRunFolderIsAnInputError) {
 }
 
 TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
-  // A biaxial summary with an in-plane Poisson ratio outside (0, 1) and a test that never dilated,
+  // A biaxial summary with an in-plane Poisson ratio outside (0, 1), a test that never dilated
+  // and one whose dashpots carry 3 % of its peak q,
   // a fit whose standard error is null (a rank-deficient covariance) and a law whose own
   // Poisson ratio is outside (0, 0.5): each value is
   // shown with the reason it cannot be a physical result, a plausible one without.
@@ -237,7 +238,8 @@ TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
   {
     std::ofstream f(dir / "dem" / "biaxial" / "160kPa" / "summary.json");
     f << R"({"program": "biaxial", "material": "dem", "lateral_Pa": 160000, "friction_angle_deg": 23.0,
-             "dilatancy_angle_deg": -1.5, "poisson_initial": 1.2, "peak_q_over_p": 0.39})";
+             "dilatancy_angle_deg": -1.5, "poisson_initial": 1.2, "peak_q_over_p": 0.39,
+             "viscous_q_share_at_peak": 0.031})";
   }
   {
     std::ofstream f(dir / "calibration" / "params.json");
@@ -252,6 +254,8 @@ TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
   EXPECT_NE(html.find("1.2 [implausible: outside (0, 1), the range of the in-plane ratio]"), std::string::npos);
   EXPECT_NE(html.find("-1.5 [implausible: not positive: the test never dilated]"), std::string::npos);
   EXPECT_NE(html.find("14.5 +- ? [implausible: no standard error (rank-deficient or NaN covariance)]"),
+            std::string::npos);
+  EXPECT_NE(html.find("0.031 [implausible: the dashpots carry over 1 % of q: not a quasi-static stress]"),
             std::string::npos);
   EXPECT_EQ(html.find("23 [implausible"), std::string::npos) << "a plausible angle is flagged";
   EXPECT_NE(html.find("2.7 +- 0.04"), std::string::npos);
