@@ -49,6 +49,8 @@ PAPER = {
     "friction_angle_deg": ("30-40", "Sec. IV.C Molecular dynamics simulation"),
     "dilatancy_angle_deg": ("10-20", "Sec. IV.C Molecular dynamics simulation"),
     "poisson_initial": ("0.07", "Sec. IV.C Molecular dynamics simulation"),
+    "peak_q_over_p": ("0.90 with q = s1 - s2 (0.45 in this toolkit's q) on the failure line at p = 160 kPa",
+                      "Sec. VI Instabilities, Eq. (fline) with q_c = 0.78 MPa, beta = 0.92"),
     "viscous_q_share_at_peak": ("~0 (t0 long enough for a quasi-static response)",
                                 "Sec. IV.C Molecular dynamics simulation"),
     "h0": ("14.5 +- 0.05 (units not stated; MPa if p0 = 1 MPa is meant)", "Sec. VI Instabilities, Eq. (hardening2)"),
@@ -253,6 +255,17 @@ def pm(value, err, scale=1.0, unit=""):
         else:
             s += " +- " + fmt(err / scale)
     return s + (" " + unit if unit else "")
+
+
+def pm_both_q(value, err, scale=1.0, unit=""):
+    """A value proportional to q, in this toolkit's q = (sigma1 - sigma2)/2 and as the
+    paper's results use it, q = sigma1 - sigma2 (twice ours; docs/design.md, "The q of the
+    paper's results"), so that it can be read beside the paper's figure."""
+    if value is None:
+        return "-"
+    doubled = None if err is None else 2 * err
+    return (f"{pm(value, err, scale, unit)} with q = (s1 - s2)/2; "
+            f"{pm(2 * value, doubled, scale, unit)} with the paper's q = s1 - s2")
 
 
 def _globs(run, pattern):
@@ -830,24 +843,35 @@ def section_paper(run):
         ours = ", ".join(flagged(key, float(v)) for _, v in vals) if vals else None
         add(label + " (per lateral pressure)", ours, key, ", ".join(r for r, _ in vals))
 
+    peaks = [(r, d) for r, d in dem if isinstance(d.get("peak_q_over_p"), (int, float))]
+    add("peak q/p (per lateral pressure)",
+        "; ".join(f"{fmt(d.get('lateral_Pa'))} Pa: {pm_both_q(float(d['peak_q_over_p']), None)}" for _, d in peaks)
+        if peaks else None, "peak_q_over_p", ", ".join(r for r, _ in peaks))
+
     ppath, p = params_file(run)
     p = p or {}
     src = "calibration/params.json" if ppath else None
     pmf = p.get("plastic_modulus")
-    for name, key, scale, unit in [("h0", "h0", 1e6, "MPa"), ("q0", "q0", 1e6, "MPa"),
-                                   ("eta", "eta", 1, ""), ("vartheta", "vartheta", 1, "")]:
+    # q-scaled values (q0, q_c) are shown in both readings of q; h0 is not converted (its
+    # scale depends on the flow rule's normalisation as well as on q's).
+    for name, key, scale, unit, both in [("h0", "h0", 1e6, "MPa", False), ("q0", "q0", 1e6, "MPa", True),
+                                         ("eta", "eta", 1, "", False), ("vartheta", "vartheta", 1, "", False)]:
         v, e = param_value(pmf, name)
-        add(f"h(p,q): {name}", pm(v, e, scale, unit) if v is not None else None, key, src if v is not None else None)
+        shown = (pm_both_q if both else pm)(v, e, scale, unit) if v is not None else None
+        add(f"h(p,q): {name}", shown, key, src if v is not None else None)
     fl = p.get("failure_line")
     v, e = param_value(fl, "q_c")
-    add("failure line q_c", pm(v, e, 1e6, "MPa") if v is not None else None, "q_c", src if v is not None else None)
+    add("failure line q_c", pm_both_q(v, e, 1e6, "MPa") if v is not None else None, "q_c",
+        src if v is not None else None)
     v, e = param_value(fl, "beta")
     add("failure line beta", pm(v, e) if v is not None else None, "beta", src if v is not None else None)
 
     stab = p.get("second_order_work")
     if stab:
         states = stab.get("from_probes", {}).get("states", [])
-        desc = "; ".join(f"q/p = {fmt(st.get('q_over_p'))}: " +
+        def state(r):
+            return f"{fmt(r)} ({fmt(2 * r)} with the paper's q = s1 - s2)" if isinstance(r, (int, float)) else fmt(r)
+        desc = "; ".join(f"q/p = {state(st.get('q_over_p'))}: " +
                          (", ".join(f"{fmt(b)}-{fmt(e)} deg" for b, e in st.get("negative_sectors_deg", []))
                           or "d2W > 0 in every direction") for st in states)
         add("d2W negative sectors (probes)", desc, "d2W", src)

@@ -245,6 +245,7 @@ TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
     std::ofstream f(dir / "calibration" / "params.json");
     f << R"({"plastic_modulus": {"parameters": [{"name": "h0", "value": 1.45e7, "std_error": null},
                                                 {"name": "eta", "value": 2.7, "std_error": 0.04}]},
+             "failure_line": {"parameters": [{"name": "q_c", "value": 3.4e5, "std_error": 1e4}]},
              "models": {"drucker-prager": {"cmname": "SP_DP", "parameters": [
                  {"name": "nu", "value": 0.7, "std_error": 0.01, "fitted": true}]}}})";
   }
@@ -258,6 +259,11 @@ TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
   EXPECT_NE(html.find("0.031 [implausible: the dashpots carry over 1 % of q: not a quasi-static stress]"),
             std::string::npos);
   EXPECT_EQ(html.find("23 [implausible"), std::string::npos) << "a plausible angle is flagged";
+  // Values proportional to q beside the paper's in both readings of its q.
+  EXPECT_NE(html.find("0.34 +- 0.01 MPa with q = (s1 - s2)/2; 0.68 +- 0.02 MPa with the paper&#x27;s q = s1 - s2"),
+            std::string::npos);
+  EXPECT_NE(html.find("160000 Pa: 0.39 with q = (s1 - s2)/2; 0.78 with the paper&#x27;s q = s1 - s2"),
+            std::string::npos);
   EXPECT_NE(html.find("2.7 +- 0.04"), std::string::npos);
   EXPECT_NE(html.find("0.7 [implausible: outside (0, 0.5)]"), std::string::npos) << "a law's own Poisson ratio";
 }
