@@ -6,6 +6,7 @@
 //   soilprobe probe --state sample/ --p 160e3 --q 72e3 --directions 36 --amplitude 1e-4
 //       -> envelope.csv (theta_deg, dp_Pa, dq_Pa, de, dgamma, + DEM columns), summary.json
 //   ... --quasi-static-check   -> also quasi_static_check.json (t0 vs t0/2)
+#include <algorithm>
 #include <cmath>
 
 #include "app/dem_experiment_options.hpp"
@@ -115,6 +116,13 @@ class ProbeCommand final : public cli::Command {
       seconds += r.seconds;
       steps += r.cost.ramp_steps + r.cost.relax_steps;
     }
+    // The largest dashpots' part of the stress at a probe's end, relative to p: how far from
+    // rest the probes were when their strain was read.
+    double viscous = 0.0;
+    for (const auto& r : responses)
+      viscous = std::max({viscous, std::abs(r.p_viscous_Pa), std::abs(r.q_viscous_Pa)});
+    summary["viscous_share_max"] = env.at.p_Pa > 0 ? viscous / env.at.p_Pa : 0.0;
+    spdlog::info("probe: at their ends the dashpots carry at most {:.2g} of p", viscous / env.at.p_Pa);
     summary["probe_cpu_seconds"] = seconds;
     summary["probe_steps"] = steps;
     summary["hold_ratio"] = settings.hold_ratio;
@@ -148,7 +156,7 @@ class ProbeCommand final : public cli::Command {
   static CsvTable envelope_table(const std::vector<dem::ProbeResponse>& rs, bool walls) {
     std::vector<std::string> cols = schema::envelope_columns();
     for (const char* c : {"de_rve", "dgamma_rve", "de_walls", "dgamma_walls", "dp_measured_Pa",
-                          "dq_measured_Pa", "relax_steps"})
+                          "dq_measured_Pa", "relax_steps", "p_viscous_Pa", "q_viscous_Pa"})
       cols.push_back(c);
     CsvTable t(cols);
     for (const auto& r : rs) {
@@ -156,7 +164,7 @@ class ProbeCommand final : public cli::Command {
                               walls ? r.dgamma_walls : r.dgamma};
       std::vector<double> v = row.values();
       for (double x : {r.de, r.dgamma, r.de_walls, r.dgamma_walls, r.dp_measured_Pa, r.dq_measured_Pa,
-                       static_cast<double>(r.cost.relax_steps)})
+                       static_cast<double>(r.cost.relax_steps), r.p_viscous_Pa, r.q_viscous_Pa})
         v.push_back(x);
       t.add_row(v);
     }

@@ -38,7 +38,8 @@ nlohmann::json ProbeResponse::to_json() const {
           {"ramp_steps", cost.ramp_steps}, {"relax_steps", cost.relax_steps},
           {"converged", cost.converged},  {"seconds", seconds},
           {"de_drift", de_drift},         {"dgamma_drift", dgamma_drift},
-          {"de_walls_drift", de_walls_drift}, {"dgamma_walls_drift", dgamma_walls_drift}};
+          {"de_walls_drift", de_walls_drift}, {"dgamma_walls_drift", dgamma_walls_drift},
+          {"p_viscous_Pa", p_viscous_Pa}, {"q_viscous_Pa", q_viscous_Pa}};
 }
 
 ProbeResponse ProbeResponse::from_json(const nlohmann::json& j) {
@@ -60,6 +61,8 @@ ProbeResponse ProbeResponse::from_json(const nlohmann::json& j) {
   r.dgamma_drift = j.value("dgamma_drift", 0.0);
   r.de_walls_drift = j.value("de_walls_drift", 0.0);
   r.dgamma_walls_drift = j.value("dgamma_walls_drift", 0.0);
+  r.p_viscous_Pa = j.value("p_viscous_Pa", 0.0);
+  r.q_viscous_Pa = j.value("q_viscous_Pa", 0.0);
   return r;
 }
 
@@ -114,6 +117,9 @@ ProbeResponse run_probe(const Simulation& start, double amplitude, double theta_
   const PQ pq0 = biaxial_pq(sigma0), pq1 = biaxial_pq(rve.stress(sim));
   r.dp_measured_Pa = pq1.p - pq0.p;
   r.dq_measured_Pa = pq1.q - pq0.q;
+  const Eigen::Matrix2d viscous = sample_stress_parts(sim).viscous();  // tension-positive
+  r.p_viscous_Pa = -0.5 * viscous.trace();
+  r.q_viscous_Pa = 0.5 * (viscous(0, 0) - viscous(1, 1));
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
   return r;
 }

@@ -63,6 +63,10 @@ struct ProbeResponse {
   /// The reference clone's strain subtracted from (de, dgamma) and the frame's (held
   /// probes; zero otherwise).
   double de_drift = 0.0, dgamma_drift = 0.0, de_walls_drift = 0.0, dgamma_walls_drift = 0.0;
+  /// The dashpots' part of the sample's stress at the probe's end (dem/rve.hpp StressParts,
+  /// compression-positive p and q; not drift-corrected): what of the stress the walls hold is
+  /// viscous rather than the springs'. Near zero when the probe has come to rest.
+  double p_viscous_Pa = 0.0, q_viscous_Pa = 0.0;
   LoadingRecord cost;
   double seconds = 0.0;               ///< wall-clock time of the run
   nlohmann::json to_json() const;

@@ -77,6 +77,16 @@ TEST(HeldProbe, LoadingDirectionRespondsMoreThanTheOppositeOne) {
   EXPECT_GT(norm(load), 1.5 * norm(unload));
   EXPECT_GT(load.dgamma_walls, 0.0);
   EXPECT_LT(unload.dgamma_walls, 0.0);
+  // The strains are read at rest: the stress the walls hold is the springs', the dashpots
+  // carry a small part of it (measured: below 1e-3 of p), whatever the hold leaves of the creep.
+  const double p = demanded_stress_point(start).p_Pa;
+  for (const ProbeResponse* r : {&ref, &load, &unload}) {
+    std::printf("[ measured ] theta %.0f deg: the dashpots carry p %.3g, q %.3g of p\n", r->theta_deg,
+                r->p_viscous_Pa / p, r->q_viscous_Pa / p);
+    EXPECT_LT(std::abs(r->p_viscous_Pa), 0.01 * p);
+    EXPECT_LT(std::abs(r->q_viscous_Pa), 0.01 * p);
+    EXPECT_EQ(ProbeResponse::from_json(r->to_json()).q_viscous_Pa, r->q_viscous_Pa);
+  }
 }
 
 TEST(HeldProbe, UnloadingResponseIsLinearInTheAmplitude) {
