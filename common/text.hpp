@@ -2,6 +2,7 @@
 // PROPS lists, messages), so that every reader splits, trims and reads numbers alike.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -39,6 +40,17 @@ inline bool parse_whole_number(std::string_view text, double& v) {
   char* end = nullptr;
   v = std::strtod(t.c_str(), &end);
   return end == t.c_str() + t.size();
+}
+
+/// `v` with six significant digits, for messages about computed values: "1e-09",
+/// "-2.4e+66", "0.523599" (std::to_string's six fixed decimals turn 1e-9 into "0.000000").
+/// A NaN or an infinity reads "(not finite)": a message never prints "nan", and one about a
+/// state that can be non-finite should say so in words before it gets here.
+inline std::string message_number(double v) {
+  if (!std::isfinite(v)) return "(not finite)";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
 }
 
 /// `v` with the 17 significant digits that give it back exactly, for messages.

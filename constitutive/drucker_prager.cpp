@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/error.hpp"
+#include "common/text.hpp"
 #include "constitutive/law_support.hpp"
 #include "constitutive/tensor_algebra.hpp"
 
@@ -40,8 +41,8 @@ DruckerPrager::DruckerPrager(const std::vector<double>& props) {
   if (psi_ > phi_)
     throw InputError(describe_bad_value("material 'drucker-prager'", "PROPS(6) psi",
                                         "a dilatancy angle <= the friction angle phi = " +
-                                            std::to_string(phi_) + " rad",
-                                        std::to_string(psi_) + " rad"));
+                                            message_number(phi_) + " rad",
+                                        message_number(psi_) + " rad"));
   K_ = E_ / (3.0 * (1.0 - 2.0 * nu_));
   G_ = E_ / (2.0 * (1.0 + nu_));
   eta_ = eta_of(phi_);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "common/text.hpp"
 #include "constitutive/law_support.hpp"
 #include "constitutive/tensor_algebra.hpp"
 
@@ -74,7 +75,7 @@ UpdateResult PressureDependentElastic::update(const Vector& dstrain, double, Vec
 
   const double p0 = -sigma0.dot(one) / 3.0;
   if (!(p0 > 0.0))
-    return update_failure(name(), "mean pressure p = " + std::to_string(p0) +
+    return update_failure(name(), "mean pressure p = " + message_number(p0) +
                                       " Pa <= 0: the moduli E = E_ref (p/p_ref)^n need p > 0");
   const double dc = -deps.dot(one);  // compressive volumetric strain increment
   const double k0 = bulk_modulus(p0);
@@ -83,7 +84,7 @@ UpdateResult PressureDependentElastic::update(const Vector& dstrain, double, Vec
   double dp;
   if (n_ < 1.0) {
     if (!(1.0 + a > 0.0))
-      return update_failure(name(), "the volumetric extension " + std::to_string(-dc) +
+      return update_failure(name(), "the volumetric extension " + message_number(-dc) +
                                         " unloads the pressure to zero within the increment");
     dp = p0 * std::expm1(std::log1p(a) / (1.0 - n_));
   } else {

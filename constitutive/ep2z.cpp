@@ -1,9 +1,9 @@
 #include "constitutive/ep2z.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <type_traits>
 
+#include "common/text.hpp"
 #include "constitutive/autodiff.hpp"
 #include "constitutive/law_support.hpp"
 #include "constitutive/tensor_algebra.hpp"
@@ -15,12 +15,7 @@ namespace {
 constexpr double kMaxRelativeSubstep = 0.01;
 constexpr int kMaxSubsteps = 100000;
 
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
+std::string fmt(double v) { return message_number(v); }
 }  // namespace
 
 std::vector<ParameterSpec> Ep2z::specs() {
@@ -196,9 +191,16 @@ UpdateResult Ep2z::update(const Vector& dstrain, double, Vector& stress, StateVe
   const Mat6 d0 =
       isotropic_stiffness(young0 / (3.0 * (1.0 - 2.0 * nu_)), young0 / (2.0 * (1.0 + nu_)));
   const double ratio = (d0 * deps).norm() / (kMaxRelativeSubstep * pt0.P);
+  // The increment bound of ep2z (docs/umat.md, Increment limits): |D deps| < 1000 P, i.e. at
+  // most kMaxSubsteps substeps of 1 % of P. Beyond it, a smaller increment is asked for in
+  // proportion (ratio is not finite only for a non-finite increment, caught above).
   if (!(ratio < double(kMaxSubsteps)))
-    return update_failure(name(), "the increment needs more than " +
-                                      std::to_string(kMaxSubsteps) + " substeps");
+    return update_failure(name(),
+                          "the increment needs more than " + std::to_string(kMaxSubsteps) +
+                              " substeps (elastic stress increment |D deps| = " +
+                              fmt((d0 * deps).norm()) + " Pa at P = " + fmt(pt0.P) +
+                              " Pa): asking for a smaller increment",
+                          pnewdt_for_excess(ratio / double(kMaxSubsteps)));
   const int n = std::max(1, int(std::ceil(ratio)));
 
   Vec6 sigma;

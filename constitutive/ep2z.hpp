@@ -36,7 +36,9 @@
 // D evaluated at the start of each substep. The number of substeps is the smallest N with
 // |D deps| / N <= 1% of P, so a small increment is a single step and the update is then
 // exactly linear inside each tensorial zone. The tangent is the exact derivative of this
-// discrete update (forward-mode AD through the substeps; D_ep itself for N = 1).
+// discrete update (forward-mode AD through the substeps; D_ep itself for N = 1). N is at
+// most 100000: a larger increment is refused with pnewdt < 1 in proportion (docs/umat.md,
+// Increment limits).
 //
 // PROPS: E0 [Pa], nu [1], n_e [1], p0 [Pa], M_y [1], M_f [1], h0 [Pa], q0 [Pa],
 //        eta_h [1], theta_h [1].

@@ -26,6 +26,7 @@
 
 #include "common/conventions.hpp"
 #include "common/error.hpp"
+#include "common/text.hpp"
 
 namespace soilprobe::constitutive {
 
@@ -156,7 +157,7 @@ class ExternalUmat final : public Material {
     if (pnewdt < 1.0 || !finite) {
       return {false, std::min(pnewdt, 0.5),
               name() + (finite ? ": the UMAT asked for a smaller increment (PNEWDT = " +
-                                     std::to_string(pnewdt) + ")"
+                                     message_number(pnewdt) + ")"
                                : ": the UMAT returned non-finite values")};
     }
     for (int k = 0; k < ntens; ++k) stress[k] = s[k];
@@ -197,7 +198,7 @@ std::unique_ptr<Material> make_external_umat(const std::string& library, const s
     if (!std::isfinite(props[i]))
       throw InputError(describe_bad_value("--props for umat:" + library + ":" + cmname,
                                           "PROPS(" + std::to_string(i + 1) + ")",
-                                          "a finite number", std::to_string(props[i])));
+                                          "a finite number", message_number(props[i])));
   auto lib = std::make_shared<Library>();
   lib->path = library;
   dlerror();

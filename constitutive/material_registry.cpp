@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/text.hpp"
 #include "constitutive/drucker_prager.hpp"
 #include "constitutive/elastic.hpp"
 #include "constitutive/ep2z.hpp"
@@ -60,12 +61,9 @@ std::size_t parameter_index(const MaterialInfo& info, const std::string& name,
 void check_value(const MaterialInfo& info, std::size_t i, double v, const std::string& where) {
   const ParameterSpec& s = info.parameters[i];
   if (!std::isfinite(v) || v < s.min || v > s.max) {
-    std::ostringstream got;
-    got.precision(6);
-    got << v << " " << s.unit;
     throw InputError(describe_bad_value(where, s.name,
                                         describe_range(s) + " for material '" + info.name + "'",
-                                        got.str()));
+                                        message_number(v) + " " + s.unit));
   }
 }
 

@@ -3,24 +3,19 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "common/biaxial_summary.hpp"
 #include "common/conventions.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/response_schema.hpp"
+#include "common/text.hpp"
 
 namespace soilprobe::constitutive {
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string fmt(double v) { return message_number(v); }
 
 bool all_finite(const Vector& v) { return v.allFinite(); }
 

@@ -23,7 +23,9 @@
 // NSTATV, non-finite input or a failed update sets PNEWDT < 1 (the host then retries a
 // smaller increment or stops) and prints one line on stderr naming element, point, law and
 // reason; STRESS, STATEV and DDSDDE are then left untouched. No exception crosses the
-// boundary, nothing returns NaN.
+// boundary, nothing returns NaN. The values are one rule (docs/umat.md, PNEWDT): bad input,
+// including a state outside the law's domain that the law reports, 0.25 (kBadInputPnewdt);
+// an increment beyond a law's bound or a failed integration, the law's request.
 //
 // State variables: a STATEV that is all zeros on entry is taken as "not yet initialized"
 // and filled by the law's initialize_state() at the current stress (e.g. the void ratio
@@ -48,6 +50,7 @@
 #include <string_view>
 #include <vector>
 
+#include "constitutive/law_support.hpp"
 #include "constitutive/material_registry.hpp"
 
 using soilprobe::constitutive::Material;
@@ -59,7 +62,9 @@ using soilprobe::constitutive::Vector;
 
 namespace {
 
-constexpr double kBadInputPnewdt = 0.25;
+// The bad-input PNEWDT of the laws themselves (a bad state is reported by the law), so that
+// every kind of bad input gets the same value.
+using soilprobe::constitutive::kBadInputPnewdt;
 
 struct CachedLaw {
   std::string cmname;  ///< the CMNAME as the host spelled it (trimmed), the cache key
@@ -233,6 +238,9 @@ void run_umat(const char* forced, double* stress, double* statev, double* ddsdde
       report(el, pt, name,
              r.message.empty() ? std::string("the update failed or returned non-finite values")
                                : r.message);
+      // The law's request (kBadInputPnewdt for a bad state, its own estimate for an
+      // increment beyond its bound); 0.5 only if it failed without asking, which the
+      // Material contract does not allow.
       request_smaller_step(pnewdt, std::min(r.pnewdt < 1.0 ? r.pnewdt : 0.5, 0.5));
       return;
     }

@@ -1,9 +1,10 @@
 #include "constitutive/von_wolffersdorff.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <limits>
 
 #include "common/error.hpp"
+#include "common/text.hpp"
 #include "constitutive/autodiff.hpp"
 #include "constitutive/law_support.hpp"
 #include "constitutive/tensor_algebra.hpp"
@@ -40,15 +41,15 @@ VonWolffersdorff::VonWolffersdorff(const std::vector<double>& props, RkSettings 
   if (!(ed0_ < ec0_ && ec0_ < ei0_))
     throw InputError(describe_bad_value("material 'von-wolffersdorff'", "PROPS(4..6) e_d0, e_c0, e_i0",
                                         "e_d0 < e_c0 < e_i0",
-                                        std::to_string(ed0_) + ", " + std::to_string(ec0_) +
-                                            ", " + std::to_string(ei0_)));
+                                        message_number(ed0_) + ", " + message_number(ec0_) +
+                                            ", " + message_number(ei0_)));
   const double s = std::sin(phi_c_);
   a_ = kSqrt3 * (3.0 - s) / (2.0 * kSqrt2 * s);
   const double denom =
       3.0 + a_ * a_ - a_ * kSqrt3 * std::pow((ei0_ - ed0_) / (ec0_ - ed0_), alpha_);
   if (!(denom > 0.0))
     throw InputError("material 'von-wolffersdorff': 3 + a^2 - a sqrt3 ((e_i0-e_d0)/(e_c0-e_d0))^alpha"
-                     " = " + std::to_string(denom) + " <= 0: lower alpha or change the void ratios");
+                     " = " + message_number(denom) + " <= 0: lower alpha or change the void ratios");
   fb_const_ = hs_ / n_ * std::pow(ei0_ / ec0_, beta_) / denom;
 }
 
@@ -63,6 +64,16 @@ void VonWolffersdorff::void_ratio_limits(double p, double& ei, double& ec, doubl
   ed = ed0_ * f;
 }
 
+namespace {
+/// The message of a void ratio outside (0, inf) at a stage; cold and out of line, so that
+/// the dual-number rate stays lean (see hypoplastic_stress_admissible_slow).
+[[gnu::cold, gnu::noinline]] bool refuse_void_ratio(double e, std::string& why) {
+  why = std::isfinite(e) ? "void ratio e = " + message_number(e) + " <= 0"
+                         : std::string("the void ratio is not finite");
+  return false;
+}
+}  // namespace
+
 template <class T>
 bool VonWolffersdorff::coefficients(const Eigen::Matrix<T, 7, 1>& y, T& fs, T& f, T& fd,
                                     Vec6T<T>& that, Vec6T<T>& tstar, std::string& why) const {
@@ -72,16 +83,9 @@ bool VonWolffersdorff::coefficients(const Eigen::Matrix<T, 7, 1>& y, T& fs, T& f
   const Vec6T<T> sigma = y.template head<6>();
   const T e = y[6];
   const T tr = sigma[0] + sigma[1] + sigma[2];
-  if (!(value_of(tr) < 0.0)) {
-    std::ostringstream os;
-    os << "tensile or zero mean stress, tr(sigma) = " << value_of(tr) << " Pa (need < 0)";
-    why = os.str();
-    return false;
-  }
-  if (!(value_of(e) > 0.0)) {
-    why = "void ratio e = " + std::to_string(value_of(e)) + " <= 0";
-    return false;
-  }
+  if (!hypoplastic_stress_admissible(sigma, value_of(tr), why)) return false;
+  const double ev = value_of(e);
+  if (!(ev > 0.0 && ev <= std::numeric_limits<double>::max())) return refuse_void_ratio(ev, why);
   const T ps = -tr / hs_;
   const T decay = exp(-pow(ps, n_));
   const T ei = ei0_ * decay, ec = ec0_ * decay, ed = ed0_ * decay;
@@ -187,14 +191,19 @@ UpdateResult VonWolffersdorff::update(const Vector& dstrain, double, Vector& str
                                       StateVector& statev, Matrix& ddsdde) const {
   UpdateResult check = check_update_arguments(name(), dstrain, stress, statev, 1);
   if (!check.ok) return check;
+  // A start state outside the domain is bad input (kBadInputPnewdt): the host retries from
+  // the same STRESS and STATEV, so no smaller increment repairs it.
   if (!(statev[0] > 0.0))
-    return update_failure(name(), "STATEV(1) void ratio e = " + std::to_string(statev[0]) +
-                                      " <= 0 (initialize_state sets e0)",
-                          1.0);
+    return update_failure(name(),
+                          "STATEV(1) void ratio e = " + message_number(statev[0]) +
+                              " <= 0 (initialize_state sets e0)",
+                          kBadInputPnewdt);
   const int ntens = int(dstrain.size());
   const Vec6 sigma0 = stress_voigt_to_mandel(stress);
   const Vec6 deps = strain_voigt_to_mandel(dstrain);
   std::string why;
+  if (!hypoplastic_stress_admissible(sigma0, why))
+    return update_failure(name(), "the stress on entry: " + why, kBadInputPnewdt);
   const Vec6T<Dual> d = seed_increment(deps);
 
   if (deps.squaredNorm() == 0.0) {
@@ -209,6 +218,7 @@ UpdateResult VonWolffersdorff::update(const Vector& dstrain, double, Vector& str
     return {};
   }
 
+  if (UpdateResult size = check_strain_increment(name(), deps); !size.ok) return size;
   const Dual norm = safe_sqrt(Dual(d.dot(d)));
   Eigen::Matrix<double, 7, 1> y0;
   y0 << sigma0, statev[0];
@@ -216,13 +226,15 @@ UpdateResult VonWolffersdorff::update(const Vector& dstrain, double, Vector& str
   RkStatistics stats;
   if (!integrate_bogacki_shampine_with_tangent<7>(VwOde{*this, deps, deps.norm(), d, norm, a_},
                                                   y0, y, settings_, stats, why))
-    return update_failure(name(), why);
+    return update_failure(name(), why, kFailedIntegrationPnewdt);
   Vec6 sigma;
   Mat6 tangent;
   split_duals(Vec6T<Dual>(y.head<6>()), sigma, tangent);
   const double e = value_of(y[6]);
   if (!sigma.allFinite() || !tangent.allFinite() || !std::isfinite(e))
-    return update_failure(name(), "non-finite stress, void ratio or tangent");
+    return update_failure(name(), "non-finite stress, void ratio or tangent",
+                          kFailedIntegrationPnewdt);
+  if (UpdateResult growth = check_stress_growth(name(), sigma0, sigma); !growth.ok) return growth;
   mandel_to_stress_voigt(sigma, ntens, stress);
   mandel_to_ddsdde(tangent, ntens, ddsdde);
   statev[0] = e;

@@ -16,8 +16,11 @@
 //
 // Integration: adaptive Bogacki-Shampine 3(2) substepping of (T, e) (hypoplastic_
 // integration.hpp), the tangent the exact derivative of the accepted stages (dual numbers).
-// Outside the domain (tr T >= 0, e <= 0 at a stage) the substep is cut; if that does not
-// help the update fails with ok = false, pnewdt < 1 and a message. Never NaN.
+// Outside the domain (tr T >= 0, a tensile principal stress, e <= 0 at a stage) the
+// substep is cut; if that does not help the update fails with ok = false, pnewdt < 1 and a
+// message. Never NaN. A start state outside the domain (STATEV(1) e <= 0 included) is bad
+// input (pnewdt 0.25); an increment |D| > 0.05 or a stress growing more than tenfold in one
+// update asks for a smaller increment (docs/umat.md, Increment limits).
 //
 // PROPS: phi_c [rad], h_s [Pa], n [1], e_d0, e_c0, e_i0 [1] (e_d0 < e_c0 < e_i0),
 //        alpha [1], beta [1], e0 [1] (the initial void ratio that initialize_state puts in

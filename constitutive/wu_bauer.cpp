@@ -1,7 +1,5 @@
 #include "constitutive/wu_bauer.hpp"
 
-#include <sstream>
-
 #include "constitutive/autodiff.hpp"
 #include "constitutive/law_support.hpp"
 #include "constitutive/tensor_algebra.hpp"
@@ -30,12 +28,7 @@ template <class T>
 bool WuBauer::rate(const Vec6T<T>& sigma, const Vec6T<T>& deps, const T& deps_norm,
                    Vec6T<T>& dsigma, std::string& why) const {
   const T tr = sigma[0] + sigma[1] + sigma[2];
-  if (!(value_of(tr) < 0.0)) {
-    std::ostringstream os;
-    os << "tensile or zero mean stress, tr(sigma) = " << value_of(tr) << " Pa (need < 0)";
-    why = os.str();
-    return false;
-  }
+  if (!hypoplastic_stress_admissible(sigma, value_of(tr), why)) return false;
   const Mat3T<T> t = mandel_to_tensor(sigma);
   const Vec6T<T> t2 = tensor_to_mandel(Mat3T<T>(t * t));
   // T*^2 = (T - tr/3 1)^2 = T^2 - (2 tr/3) T + (tr^2/9) 1: one matrix product, not two.
@@ -91,6 +84,9 @@ UpdateResult WuBauer::update(const Vector& dstrain, double, Vector& stress, Stat
   const Vec6 sigma0 = stress_voigt_to_mandel(stress);
   const Vec6 deps = strain_voigt_to_mandel(dstrain);
   std::string why;
+  // A start stress outside the domain is bad input: no smaller increment repairs it.
+  if (!hypoplastic_stress_admissible(sigma0, why))
+    return update_failure(name(), "the stress on entry: " + why, kBadInputPnewdt);
 
   if (deps.squaredNorm() == 0.0) {
     // No increment: the stress stays; the tangent of the linear part L(T) is returned
@@ -105,18 +101,20 @@ UpdateResult WuBauer::update(const Vector& dstrain, double, Vector& stress, Stat
     return {};
   }
 
+  if (UpdateResult size = check_strain_increment(name(), deps); !size.ok) return size;
   const Vec6T<Dual> d = seed_increment(deps);
   const Dual norm = safe_sqrt(Dual(d.dot(d)));
   Vec6T<Dual> y;
   RkStatistics stats;
   if (!integrate_bogacki_shampine_with_tangent<6>(WuBauerOde{*this, deps, deps.norm(), d, norm},
                                                   sigma0, y, settings_, stats, why))
-    return update_failure(name(), why);
+    return update_failure(name(), why, kFailedIntegrationPnewdt);
   Vec6 sigma;
   Mat6 tangent;
   split_duals(y, sigma, tangent);
   if (!sigma.allFinite() || !tangent.allFinite())
-    return update_failure(name(), "non-finite stress or tangent");
+    return update_failure(name(), "non-finite stress or tangent", kFailedIntegrationPnewdt);
+  if (UpdateResult growth = check_stress_growth(name(), sigma0, sigma); !growth.ok) return growth;
   mandel_to_stress_voigt(sigma, ntens, stress);
   mandel_to_ddsdde(tangent, ntens, ddsdde);
   return {};

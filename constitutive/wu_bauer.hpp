@@ -14,8 +14,11 @@
 // reports the peak friction angle).
 //
 // Integration: adaptive Bogacki-Shampine 3(2) substepping (hypoplastic_integration.hpp),
-// the tangent the exact derivative of the accepted stages (dual numbers). A tensile or
-// zero mean stress (tr T >= 0) is outside the domain: ok = false, pnewdt < 1.
+// the tangent the exact derivative of the accepted stages (dual numbers). A stress with
+// tr T >= 0 or any tensile principal stress is outside the domain
+// (hypoplastic_stress_admissible): on entry it is bad input (ok = false, pnewdt 0.25), at a
+// stage it cuts the substep. An increment |D| > 0.05 or a stress growing more than tenfold
+// in one update asks for a smaller increment (docs/umat.md, Increment limits).
 //
 // PROPS: C1, C2, C3, C4 [1].  STATEV: none.
 #pragma once

@@ -6,6 +6,8 @@
 // arguments give ok = false with a message, never NaN.
 #include <gtest/gtest.h>
 
+#include "common/text.hpp"
+#include "constitutive/law_support.hpp"
 #include "constitutive/material_registry.hpp"
 #include "law_testing.hpp"
 
@@ -96,18 +98,31 @@ TEST_P(EveryLaw, BadArgumentsGiveAFailedUpdateNotNaN) {
   Vector nan_strain = loading6(1e-4);
   nan_strain[2] = std::nan("");
   const Vector before = pt.stress;
+  // Bad input, whatever the culprit, is one rule: ok = false and pnewdt = kBadInputPnewdt
+  // (issue 31: it was 1 for some, which the contract of update() does not allow).
   UpdateResult r = m->update(nan_strain, 1.0, pt.stress, pt.statev, c);
   EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
   EXPECT_EQ(pt.stress, before);
   r = m->update(Vector::Zero(3), 1.0, pt.stress, pt.statev, c);
   EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
   EXPECT_NE(r.message.find("NTENS"), std::string::npos) << r.message;
   r = m->update(Vector::Zero(4), 1.0, pt.stress, pt.statev, c);  // stress has 6
   EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
   StateVector wrong = StateVector::Zero(pt.statev.size() + 1);
   r = m->update(loading6(1e-4), 1.0, pt.stress, wrong, c);
   EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
   EXPECT_NE(r.message.find("NSTATV"), std::string::npos) << r.message;
+  Vector nan_stress = pt.stress;
+  nan_stress[1] = std::nan("");
+  r = m->update(loading6(1e-4), 1.0, nan_stress, pt.statev, c);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
+  EXPECT_NE(r.message.find("not finite"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
 }
 
 TEST_P(EveryLaw, PlaneStrainIsThe3dLawWithoutOutOfPlaneShear) {
@@ -133,6 +148,20 @@ TEST_P(EveryLaw, CloneBehavesLikeTheOriginal) {
   EXPECT_EQ(c->props(), m->props());
   const Point pt = make_point(*m, state6());
   EXPECT_EQ(step(*m, pt, loading6(1e-4)).stress, step(*c, pt, loading6(1e-4)).stress);
+}
+
+// The number format of the messages (common/text.hpp, issue 31): six significant digits,
+// where std::to_string gives six fixed decimals, and never "nan".
+TEST(MessageNumber, SixSignificantDigitsAndNoNaN) {
+  EXPECT_EQ(message_number(1e-9), "1e-09");
+  EXPECT_EQ(std::to_string(1e-9), "0.000000");  // what the messages printed before
+  EXPECT_EQ(message_number(-2.4e66), "-2.4e+66");
+  EXPECT_EQ(message_number(0.52359877), "0.523599");
+  EXPECT_EQ(message_number(160e3), "160000");
+  EXPECT_EQ(message_number(-0.25), "-0.25");
+  EXPECT_EQ(message_number(std::nan("")), "(not finite)");
+  EXPECT_EQ(message_number(-std::nan("")), "(not finite)");
+  EXPECT_EQ(message_number(HUGE_VAL), "(not finite)");
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryLaw, ::testing::ValuesIn(law_names()),

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.hpp"
+#include "constitutive/law_support.hpp"
 #include "constitutive/material_registry.hpp"
 #include "constitutive/von_wolffersdorff.hpp"
 #include "law_testing.hpp"
@@ -79,9 +80,15 @@ TEST(VonWolffersdorff, NegativeVoidRatioAndBadPropsAreClearErrors) {
   Point pt = make_point(law, voigt({-80e3, -130e3, -95e3, 12e3}));
   pt.statev[0] = -0.1;
   Matrix c;
+  const Vector before = pt.stress;
   const UpdateResult r = law.update(voigt({1e-5, 0, 0, 0}), 1.0, pt.stress, pt.statev, c);
   EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("void ratio"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("void ratio e = -0.1 <= 0"), std::string::npos) << r.message;
+  // A bad state is bad input (issue 31): a smaller increment, retried from the same STATEV,
+  // cannot repair it, so it gets the bad-input PNEWDT like every other bad input.
+  EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
+  EXPECT_EQ(pt.stress, before);
+  EXPECT_EQ(pt.statev[0], -0.1);
   std::vector<double> props = law.props();
   std::swap(props[3], props[4]);  // e_d0 > e_c0
   EXPECT_THROW(VonWolffersdorff{props}, InputError);

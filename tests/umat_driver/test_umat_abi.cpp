@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -275,5 +276,92 @@ TEST(UmatAbi, TooFewStateVariablesAreRefused) {
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_LT(c.pnewdt, 1.0);
     EXPECT_NE(err.find("NSTATV"), std::string::npos) << err;
+  }
+}
+
+// Issue 31: a bad state (a void ratio <= 0 in STATEV, a tensile principal stress in STRESS)
+// asked PNEWDT = 0.5 while every other bad input got 0.25. A retried increment starts from
+// the same STRESS and STATEV, so no increment size repairs it: bad input is one rule,
+// PNEWDT = 0.25 (docs/umat.md), with one line on stderr and nothing written.
+TEST(UmatAbi, BadInputStateGetsTheBadInputPnewdt) {
+  UmatFn f = load_umat();
+  ASSERT_NE(f, nullptr);
+  const std::vector<double> vw = parse_props(find_material("von-wolffersdorff"), "");
+  const std::vector<double> wu = parse_props(find_material("wu-bauer"), "");
+  struct Case {
+    const char* what;
+    std::function<void(Call&)> spoil;
+    const char* expect;
+  };
+  const std::vector<Case> cases{
+      {"negative void ratio",
+       [&](Call& c) { c.cmname = "SP_VW"; c.props = vw; c.statev[0] = -0.1; },
+       "void ratio e = -0.1 <= 0"},
+      {"von Wolffersdorff, one tensile principal stress",
+       [&](Call& c) { c.cmname = "SP_VW"; c.props = vw; c.stress[2] = 2e4; },
+       "tensile principal stress"},
+      {"Wu-Bauer, one tensile principal stress",
+       [&](Call& c) { c.cmname = "SP_WU"; c.props = wu; c.stress[2] = 2e4; },
+       "tensile principal stress"},
+      {"Wu-Bauer, tensile mean stress",
+       [&](Call& c) { c.cmname = "SP_WU"; c.props = wu; c.stress = {1e5, 1e5, 1e5, 0, 0, 0}; },
+       "tr(sigma) = 300000 Pa"},
+      {"NaN STATEV", [&](Call& c) { c.cmname = "SP_VW"; c.props = vw; c.statev[0] = std::nan(""); },
+       "non-finite"},
+      {"NTENS 5", [](Call& c) { c.ntens = 5; c.nshr = 2; }, "NTENS = 5"},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.what);
+    Call c;
+    c.pnewdt = 1e36;  // Abaqus passes a large value
+    k.spoil(c);
+    const auto stress0 = c.stress;
+    const auto statev0 = c.statev;
+    testing::internal::CaptureStderr();
+    c.run(f);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(c.pnewdt, 0.25);
+    EXPECT_EQ(c.stress, stress0);
+    // Bit for bit, so that an untouched NaN compares equal.
+    ASSERT_EQ(c.statev.size(), statev0.size());
+    EXPECT_EQ(std::memcmp(c.statev.data(), statev0.data(), statev0.size() * sizeof(double)), 0);
+    for (double x : c.ddsdde) EXPECT_EQ(x, -7.0);
+    EXPECT_NE(err.find(k.expect), std::string::npos) << err;
+    EXPECT_EQ(err.find("nan"), std::string::npos) << err;
+  }
+}
+
+// Issue 31: SP_WU took a 50 % compressive strain increment and returned sigma_11 = -2.4e66 Pa
+// with PNEWDT untouched. An increment beyond the documented bound asks for a smaller one
+// (PNEWDT < 1, stderr names the bound) and writes nothing; so does a result beyond the
+// stress-growth bound. Von Wolffersdorff alike.
+TEST(UmatAbi, OversizedHypoplasticIncrementAsksForASmallerOne) {
+  UmatFn f = load_umat();
+  ASSERT_NE(f, nullptr);
+  for (const char* law : {"wu-bauer", "von-wolffersdorff"}) {
+    const MaterialInfo& info = find_material(law);
+    SCOPED_TRACE(law);
+    for (double d : {-0.5, -0.025}) {  // beyond the size bound; within it but growing > 10x
+      Call c;
+      c.cmname = info.cmname_prefix;
+      c.props = parse_props(info, "");
+      c.ntens = 6;
+      c.nshr = 3;
+      c.stress = {-1e5, -1e5, -1e5, 0, 0, 0};
+      c.dstran = {d, d, d, 0, 0, 0};
+      if (d == -0.5) c.dstran = {d, 0, 0, 0, 0, 0};
+      c.pnewdt = 1e36;
+      const auto stress0 = c.stress;
+      testing::internal::CaptureStderr();
+      c.run(f);
+      const std::string err = testing::internal::GetCapturedStderr();
+      EXPECT_LT(c.pnewdt, 1.0) << d;
+      EXPECT_GE(c.pnewdt, 0.1) << d;
+      EXPECT_EQ(c.stress, stress0) << d;
+      EXPECT_NE(err.find("asking for a smaller increment"), std::string::npos) << err;
+      EXPECT_NE(err.find(d == -0.5 ? "strain increment |deps| = 0.5" : "grows by a factor"),
+                std::string::npos)
+          << err;
+    }
   }
 }
