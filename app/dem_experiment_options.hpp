@@ -181,7 +181,7 @@ inline dem::Simulation cached_start_state(const std::filesystem::path& dir, cons
   if (mpi.rank() == 0) {
     const dem::Campaign cache(dir, fingerprint);
     const std::filesystem::path file = dir / "start.state";
-    std::filesystem::create_directories(dir);
+    create_output_directories(dir);
     std::error_code ec;
     const auto stored = cache.finished("start");
     if (!(stored && std::filesystem::exists(file, ec) &&

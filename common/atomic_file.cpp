@@ -6,8 +6,10 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "common/error.hpp"
 
@@ -24,7 +26,7 @@ fs::path temporary_name(const fs::path& target) {
 }
 
 void fsync_path(const fs::path& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY);
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd >= 0) {
     ::fsync(fd);
     ::close(fd);
@@ -33,51 +35,99 @@ void fsync_path(const fs::path& p) {
 
 void ensure_parent(const fs::path& path) {
   const fs::path parent = path.parent_path();
-  if (!parent.empty()) fs::create_directories(parent);
+  if (!parent.empty()) create_output_directories(parent);
+}
+
+[[noreturn]] void throw_write_error(const fs::path& path, const std::string& what, int e) {
+  throw OutputError("cannot write '" + path.string() + "'" + what + ": " + describe_errno(e));
 }
 
 }  // namespace
 
+std::string describe_errno(int e) {
+  std::string text = std::strerror(e);
+  switch (e) {
+    case ENOSPC: text += " (ENOSPC: the disk or the quota is full)"; break;
+    case EDQUOT: text += " (EDQUOT: the disk quota is exhausted)"; break;
+    case EROFS: text += " (EROFS: the file system is mounted read-only)"; break;
+    case EACCES: text += " (EACCES: no permission to write there)"; break;
+    default: break;
+  }
+  return text;
+}
+
+void create_output_directories(const fs::path& dir) {
+  if (dir.empty()) throw OutputError("cannot create an output folder with an empty name");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!ec && fs::is_directory(dir, ec)) return;
+  const int e = ec ? ec.value() : ENOTDIR;
+  // What is in the way: the nearest part of the path that exists and is not a folder.
+  for (fs::path p = dir; !p.empty(); p = p.parent_path()) {
+    std::error_code sec;
+    const fs::file_status st = fs::status(p, sec);
+    if (fs::exists(st)) {
+      if (!fs::is_directory(st))
+        throw OutputError("cannot create the output folder '" + dir.string() + "': '" + p.string() +
+                          "' is " + (fs::is_regular_file(st) ? "a file" : "a device or special file") +
+                          ", not a folder (" + std::strerror(ENOTDIR) + ")");
+      break;
+    }
+    if (p == p.parent_path()) break;
+  }
+  throw OutputError("cannot create the output folder '" + dir.string() + "': " + describe_errno(e));
+}
+
+void ensure_writable_folder(const fs::path& dir) {
+  create_output_directories(dir);
+  const fs::path probe = dir / (".soilprobe.write-test." + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    const int e = errno;
+    throw OutputError("cannot write into the output folder '" + dir.string() + "': " + describe_errno(e));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
 void write_file_atomic(const fs::path& path, std::string_view content) {
-  AtomicOfstream out(path, true);
-  out.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
-  out.commit();
+  ensure_parent(path);
+  const fs::path tmp = temporary_name(path);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw_write_error(path, " (its temporary file '" + tmp.filename().string() + "')", errno);
+  auto fail = [&](const std::string& what, int e, bool open) {
+    if (open) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw_write_error(path, what, e);
+  };
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("", errno, true);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  // (A file system that cannot sync says EINVAL: nothing is lost by going on.)
+  if (::fsync(fd) != 0 && errno != EINVAL) fail("", errno, true);
+  if (::close(fd) != 0) fail("", errno, false);
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+    fail(" (renaming its temporary file '" + tmp.filename().string() + "' onto it)", errno, false);
+  fsync_path(path.parent_path().empty() ? fs::path(".") : path.parent_path());
 }
 
-AtomicOfstream::AtomicOfstream(fs::path path, bool binary) : path_(std::move(path)) {
+AtomicOfstream::AtomicOfstream(fs::path path, bool /*binary: the bytes are written as they are*/)
+    : path_(std::move(path)) {
   ensure_parent(path_);
-  tmp_ = temporary_name(path_);
-  out_.open(tmp_, binary ? std::ios::out | std::ios::binary | std::ios::trunc
-                         : std::ios::out | std::ios::trunc);
-  if (!out_) {
-    throw std::runtime_error("cannot open '" + tmp_.string() + "' for writing (target '" +
-                             path_.string() + "'): " + std::strerror(errno));
-  }
   out_.precision(17);
-}
-
-AtomicOfstream::~AtomicOfstream() {
-  if (!committed_) {
-    out_.close();
-    std::error_code ec;
-    fs::remove(tmp_, ec);
-  }
 }
 
 void AtomicOfstream::commit() {
   if (committed_) return;
-  out_.flush();
-  if (!out_) throw std::runtime_error("write to '" + tmp_.string() + "' failed");
-  out_.close();
-  fsync_path(tmp_);
-  std::error_code ec;
-  fs::rename(tmp_, path_, ec);
-  if (ec) {
-    fs::remove(tmp_, ec);
-    throw std::runtime_error("cannot rename '" + tmp_.string() + "' to '" + path_.string() +
-                             "': " + ec.message());
-  }
-  fsync_path(path_.parent_path().empty() ? fs::path(".") : path_.parent_path());
+  write_file_atomic(path_, out_.str());
   committed_ = true;
 }
 

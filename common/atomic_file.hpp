@@ -4,39 +4,55 @@
 #pragma once
 
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <string>
 #include <string_view>
 
 namespace soilprobe {
 
-/// Writes `content` to `path` atomically; creates parent directories. Throws
-/// std::runtime_error naming the path on failure.
+/// Writes `content` to `path` atomically; creates parent directories. Throws OutputError
+/// naming the path and the system's reason (describe_errno) on failure; the target is then
+/// untouched and the temporary file removed.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
-/// A stream whose content replaces `path` only when commit() is called. If the object
-/// is destroyed without commit() (an exception, a crash), the target is untouched and
-/// the temporary file is removed.
+/// The system's text for errno value `e` (strerror), with the name of the few that a user
+/// must act on: "No space left on device (ENOSPC: the disk or the quota is full)".
+std::string describe_errno(int e);
+
+/// Creates the folder `dir` and its parents (if missing). Throws OutputError naming `dir`
+/// and what is in the way: a part of the path that is a file ("'/a/f' is a file, not a
+/// folder"), or the system's reason (no permission, read-only file system, no space).
+void create_output_directories(const std::filesystem::path& dir);
+
+/// create_output_directories(dir), then a check that a file can be created in it (a probe
+/// file, removed at once), so that a command fails before its computation rather than after
+/// it. Throws OutputError naming `dir` and the system's reason.
+void ensure_writable_folder(const std::filesystem::path& dir);
+
+/// A stream whose content replaces `path` only when commit() is called (through
+/// write_file_atomic: the text is held in memory until then). If the object is destroyed
+/// without commit() (an exception, a crash), the target is untouched and no file is left.
 class AtomicOfstream {
  public:
+  /// Creates the parent folders; throws OutputError naming the path if it cannot.
   explicit AtomicOfstream(std::filesystem::path path, bool binary = false);
-  ~AtomicOfstream();
   AtomicOfstream(const AtomicOfstream&) = delete;
   AtomicOfstream& operator=(const AtomicOfstream&) = delete;
 
-  std::ofstream& stream() { return out_; }
+  std::ostream& stream() { return out_; }
   template <class T>
   AtomicOfstream& operator<<(const T& v) {
     out_ << v;
     return *this;
   }
-  /// Flushes, fsyncs and renames onto the target path.
+  /// Writes the text to a temporary file, fsyncs it and renames it onto the target path.
+  /// Throws OutputError naming the path and the system's reason (the temporary file is
+  /// removed, the target untouched).
   void commit();
 
  private:
   std::filesystem::path path_;
-  std::filesystem::path tmp_;
-  std::ofstream out_;
+  std::ostringstream out_;
   bool committed_ = false;
 };
 

@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 #include <type_traits>
 
+#include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/provenance.hpp"
@@ -476,7 +477,12 @@ int run_main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version end here too (exit code 0). A malformed command line (an unknown
+    // option, a bad value, a missing argument) is bad input: exit code 2, whatever CLI11's
+    // own code for it (105 for a bad value, 109 for an extra argument, ...). CLI11's message
+    // names the option.
+    const int code = app.exit(e);
+    return code == 0 ? exit_code::ok : exit_code::bad_input;
   }
 
   for (auto& sp : subs) {
@@ -491,21 +497,27 @@ int run_main(int argc, char** argv) {
         s.options->apply_config_file(*ctx.config_file, names);
       }
       ctx.config = s.options->to_json();
+      if (s.out.empty()) throw InputError("option --out: expected a folder, got an empty name");
       ctx.out = s.out;
-      fs::create_directories(ctx.out);
+      // The output folder is made and tried for writing before anything is computed: a
+      // command whose results cannot be written fails at once, not after an hour.
+      ensure_writable_folder(ctx.out);
       return s.command->run(ctx);
     } catch (const InputError& e) {
       std::fprintf(stderr, "%s%s\n", prefix.c_str(), e.what());
-      return 2;
+      return exit_code::bad_input;
     } catch (const ComputationError& e) {
       std::fprintf(stderr, "%s%s\n", prefix.c_str(), e.what());
-      return 3;
+      return exit_code::computation;
+    } catch (const OutputError& e) {
+      std::fprintf(stderr, "%s%s\n", prefix.c_str(), e.what());
+      return exit_code::output;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s%s\n", prefix.c_str(), e.what());
-      return 1;
+      return exit_code::other;
     }
   }
-  return 1;
+  return exit_code::other;
 }
 
 }  // namespace soilprobe::cli

@@ -112,8 +112,10 @@ bool register_command(CommandFactory factory);
 std::vector<std::unique_ptr<Command>> make_commands();
 
 /// The whole command line: parses argv, applies --config, sets up logging, runs the
-/// chosen subcommand and maps errors to exit codes (0 ok, 2 bad input, 3 computation
-/// failed, 1 anything else; CLI11's own codes for malformed command lines).
+/// chosen subcommand and maps errors to exit codes (common/error.hpp exit_code: 0 ok, 2 bad
+/// input, a malformed command line too; 3 computation failed; 4 the results cannot be
+/// written; 1 anything else). The output folder is created and tried for writing before
+/// the subcommand runs.
 int run_main(int argc, char** argv);
 
 }  // namespace soilprobe::cli

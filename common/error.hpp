@@ -21,6 +21,24 @@ class ComputationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A failure to write the results: the output folder or a file in it cannot be made or
+/// written (a path that is a file, a folder without write permission, a read-only or full
+/// disk, an I/O error). The message names the path and the system's reason (strerror).
+/// Exit code 4 at the command line.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The exit codes of the command line (docs/command-line.md).
+namespace exit_code {
+inline constexpr int ok = 0;
+inline constexpr int other = 1;
+inline constexpr int bad_input = 2;
+inline constexpr int computation = 3;
+inline constexpr int output = 4;
+}  // namespace exit_code
+
 /// "FILE: key 'KEY': expected EXPECTED, got GOT" in one place so that all messages read alike.
 std::string describe_bad_value(const std::string& where, const std::string& key,
                                const std::string& expected, const std::string& got);

@@ -43,11 +43,11 @@ constexpr const char* kRunLock = ".run.lock";
 class RunLock {
  public:
   explicit RunLock(const fs::path& root) {
-    fs::create_directories(root);
+    create_output_directories(root);
     const fs::path path = root / kRunLock;
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
     if (fd_ < 0)
-      throw ComputationError("cannot open the lock file '" + path.string() + "': " + std::strerror(errno));
+      throw OutputError("cannot open the lock file '" + path.string() + "': " + describe_errno(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       const int e = errno;
       ::close(fd_);
@@ -477,7 +477,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
         const Todo& t = todo[next++];
         const Job& job = *t.job;
         const fs::path out = root_ / job.out;
-        fs::create_directories(out);
+        create_output_directories(out);
         std::error_code ec;
         fs::remove(out / kJobRecord, ec);
         const pid_t pid = spawn_job(held.path(), argv0, job.args, root_, job.out, fs::absolute(out / kJobLog));

@@ -58,7 +58,7 @@ std::vector<std::optional<nlohmann::json>> Campaign::run(const std::vector<Campa
                      " is not a valid share");
   for (const CampaignRun& r : runs)
     if (!valid_key(r.key)) throw InputError("campaign: run key '" + r.key + "' must match [A-Za-z0-9_.-]+");
-  std::filesystem::create_directories(dir_);
+  create_output_directories(dir_);
 
   const std::size_t n = runs.size();
   std::vector<std::optional<nlohmann::json>> results(n);

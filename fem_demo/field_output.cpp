@@ -38,7 +38,7 @@ std::filesystem::path write_vtu_fields(const dealii::DoFHandler<2>& dof_handler,
     data_out.add_data_vector(f.values, f.name, DataOut<2>::type_cell_data);
   data_out.build_patches();
 
-  std::filesystem::create_directories(directory);
+  create_output_directories(directory);
   const std::string stem = numbered("fields_", index, 4);
   if (size == 1) {
     const auto path = directory / (stem + ".vtu");

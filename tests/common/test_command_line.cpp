@@ -2,7 +2,14 @@
 // non-zero exits with a message naming the culprit for bad command lines and configs.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -18,6 +25,17 @@ struct Result {
 
 Result run(const std::string& args) {
   const std::string cmd = std::string(SOILPROBE_BIN_DIR) + "/soilprobe " + args + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// As run(), the command given to /bin/sh as it is (stderr included).
+Result run_in_shell(const std::string& script) {
+  const std::string cmd = "sh -c \"" + script + "\" 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -51,27 +69,29 @@ TEST(CommandLine, EverySubcommandHasHelp) {
   EXPECT_NE(r.output.find("--seed"), std::string::npos) << r.output;
 }
 
+// A malformed command line is bad input: exit code 2, not CLI11's own (109 for an extra
+// argument, 105 for a bad value, 106 for a missing one).
 TEST(CommandLine, AnUnknownOptionIsNamed) {
   const Result r = run("sample --no-such-option");
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--no-such-option"), std::string::npos) << r.output;
 }
 
 TEST(CommandLine, NoSubcommandIsAnError) {
   const Result r = run("");
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("subcommand"), std::string::npos) << r.output;
 }
 
 TEST(CommandLine, ABadValueNamesTheOption) {
   const Result r = run("sample --n many");
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--n"), std::string::npos) << r.output;
 }
 
 TEST(CommandLine, AMissingConfigFileIsNamed) {
   const Result r = run("sample --config /nonexistent/cfg.toml");
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("/nonexistent/cfg.toml"), std::string::npos) << r.output;
 }
 
@@ -97,7 +117,7 @@ TEST(CommandLine, ANegativeOrTooLargeSeedIsRefused) {
   std::filesystem::remove_all(dir);
   for (const std::string seed : {"--seed=-1", "--seed 18446744073709551616", "--seed 1e3"}) {
     const Result r = run("sample --n 9 " + seed + " --out " + dir.string());
-    EXPECT_NE(r.code, 0) << seed << ": " << r.output;
+    EXPECT_EQ(r.code, 2) << seed << ": " << r.output;
     EXPECT_NE(r.output.find("--seed"), std::string::npos) << seed << ": " << r.output;
     EXPECT_NE(r.output.find("non-negative integer"), std::string::npos) << seed << ": " << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir)) << seed << " made a sample";
@@ -115,7 +135,7 @@ TEST(CommandLine, ANanInAConfigFileExitsWithCodeTwo) {
 
 TEST(CommandLine, ABadLogLevelIsNamed) {
   const Result r = run("--log-level loud sample --out /tmp/soilprobe_cli_out");
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("loud"), std::string::npos) << r.output;
 }
 
@@ -131,4 +151,108 @@ TEST(CommandLine, RunStatusListsThePlanAndRunsNothing) {
   EXPECT_NE(r.output.find("waiting     calibration: after stage 'dem'"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("time left: about"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "sample")) << "a dry run made a job folder";
+}
+
+// Output failures (docs/command-line.md): exit code 4, the message names the path and the
+// system's reason, and nothing is computed first.
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("soilprobe_cli_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// A point-driver run of a few milliseconds that writes biaxial.csv and summary.json.
+const std::string kDrive = "drive biaxial --material elastic --props E=1e8,nu=0.25 --increments 50 ";
+
+bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+}  // namespace
+
+TEST(CommandLine, AFileAsOutExitsWithCodeFourAndNamesIt) {
+  const auto d = fresh_dir("out_file");
+  const std::string file = (d / "results").string();
+  soilprobe::write_file_atomic(file, "not a folder\n");
+  const Result r = run(kDrive + "--out " + file);
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_TRUE(contains(r.output, "'" + file + "' is a file, not a folder")) << r.output;
+  EXPECT_EQ(soilprobe::read_file(file), "not a folder\n");
+}
+
+TEST(CommandLine, AParentOfOutThatIsAFileIsNamed) {
+  const auto d = fresh_dir("parent_file");
+  const std::string file = (d / "results").string();
+  soilprobe::write_file_atomic(file, "x");
+  const Result r = run(kDrive + "--out " + file + "/biaxial/160kPa");
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_TRUE(contains(r.output, "cannot create the output folder '" + file + "/biaxial/160kPa'")) << r.output;
+  EXPECT_TRUE(contains(r.output, "'" + file + "' is a file, not a folder")) << r.output;
+}
+
+TEST(CommandLine, DevNullAsOutIsNamed) {
+  const Result r = run(kDrive + "--out /dev/null");
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_TRUE(contains(r.output, "'/dev/null' is a device or special file, not a folder")) << r.output;
+}
+
+TEST(CommandLine, AnEmptyOutIsBadInput) {
+  const Result r = run(kDrive + "--out ''");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--out")) << r.output;
+}
+
+// A folder without write permission (mode 0500). root writes into it anyway: as root the
+// command runs as the user nobody (setpriv) on a folder nobody owns, or the test is skipped.
+TEST(CommandLine, AnUnwritableFolderExitsWithCodeFourAndNamesTheReason) {
+  const auto d = fresh_dir("readonly");
+  const auto ro = d / "ro";
+  std::filesystem::create_directories(ro);
+  std::string prefix;
+  if (::geteuid() == 0) {
+    const std::string as_nobody = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+    if (std::system((as_nobody + std::string(SOILPROBE_BIN_DIR) + "/soilprobe --version > /dev/null 2>&1").c_str()) != 0)
+      GTEST_SKIP() << "running as root, where mode 0500 does not stop a write, and the user nobody "
+                      "cannot run the executable through setpriv";
+    if (::chown(ro.c_str(), 65534, 65534) != 0) GTEST_SKIP() << "running as root; cannot chown " << ro;
+    prefix = as_nobody;
+  }
+  std::filesystem::permissions(ro, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  for (const std::string& out : {ro.string(), (ro / "sub").string()}) {
+    const std::string cmd = prefix + std::string(SOILPROBE_BIN_DIR) + "/soilprobe " + kDrive + "--out " + out + " 2>&1";
+    const Result r = [&] {
+      FILE* pipe = ::popen(cmd.c_str(), "r");
+      std::string o;
+      std::array<char, 4096> buf{};
+      while (std::fgets(buf.data(), buf.size(), pipe)) o += buf.data();
+      const int status = ::pclose(pipe);
+      return Result{WIFEXITED(status) ? WEXITSTATUS(status) : -1, o};
+    }();
+    EXPECT_EQ(r.code, 4) << out << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, "'" + out + "'")) << r.output;
+    EXPECT_TRUE(contains(r.output, "Permission denied")) << r.output;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(ro));
+  std::filesystem::permissions(ro, std::filesystem::perms::owner_all);
+}
+
+// A write that fails half-way (here: the file-size limit, EFBIG; a full disk, ENOSPC, goes
+// the same way): exit code 4, the file and the reason named, the old file kept, no temporary
+// left behind.
+TEST(CommandLine, AFailedWriteKeepsTheOldFileAndNamesThePathAndTheReason) {
+  const auto d = fresh_dir("efbig");
+  ASSERT_EQ(run(kDrive + "--out " + d.string()).code, 0);
+  const std::string before = soilprobe::read_file(d / "biaxial.csv");
+  ASSERT_GT(before.size(), 4096u);
+  // (SIGXFSZ ignored: the write then fails with EFBIG instead of killing the process.)
+  const Result r = run_in_shell("trap '' XFSZ; ulimit -f 4; " + std::string(SOILPROBE_BIN_DIR) + "/soilprobe " +
+                                kDrive + "--lateral 2e5 --out " + d.string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_TRUE(contains(r.output, "cannot write '" + (d / "biaxial.csv").string() + "'")) << r.output;
+  EXPECT_TRUE(contains(r.output, std::strerror(EFBIG))) << r.output;
+  EXPECT_EQ(soilprobe::read_file(d / "biaxial.csv"), before);
+  for (const auto& e : std::filesystem::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
@@ -44,6 +46,32 @@ TEST(AtomicFile, AnAbandonedWriteLeavesTheOldContent) {
   int n = 0;
   for (auto& e : fs::directory_iterator(d)) n += e.is_regular_file();
   EXPECT_EQ(n, 1);
+}
+
+// A write that cannot be made is an OutputError (exit code 4) naming the path and the reason.
+TEST(AtomicFile, AWriteUnderAFileIsAnOutputErrorNamingIt) {
+  const fs::path d = temp_dir("under_file");
+  write_file_atomic(d / "f", "x");
+  for (const fs::path& target : {d / "f" / "a.txt", d / "f" / "sub" / "a.txt"}) {
+    try {
+      write_file_atomic(target, "y");
+      FAIL() << "no error for " << target;
+    } catch (const OutputError& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + (d / "f").string() + "' is a file, not a folder"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(create_output_directories(d / "f"), OutputError);
+  EXPECT_THROW(create_output_directories(""), OutputError);
+  EXPECT_THROW(ensure_writable_folder("/dev/null"), OutputError);
+  EXPECT_EQ(read_file(d / "f"), "x");
+}
+
+TEST(AtomicFile, AFullDiskIsNamed) {
+  const std::string text = describe_errno(ENOSPC);
+  EXPECT_NE(text.find(std::strerror(ENOSPC)), std::string::npos) << text;
+  EXPECT_NE(text.find("ENOSPC"), std::string::npos) << text;
+  EXPECT_NE(describe_errno(EACCES).find(std::strerror(EACCES)), std::string::npos);
 }
 
 TEST(AtomicFile, ReadingAMissingFileNamesIt) {
