@@ -1,6 +1,7 @@
 #include "common/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -80,7 +81,8 @@ void create_output_directories(const fs::path& dir) {
 
 void ensure_writable_folder(const fs::path& dir) {
   create_output_directories(dir);
-  const fs::path probe = dir / (".soilprobe.write-test." + std::to_string(::getpid()));
+  // (Named as a temporary file: if a kill leaves it, the next command removes it.)
+  const fs::path probe = temporary_name(dir / "soilprobe-write-test");
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) {
     const int e = errno;
@@ -129,6 +131,46 @@ void AtomicOfstream::commit() {
   if (committed_) return;
   write_file_atomic(path_, out_.str());
   committed_ = true;
+}
+
+bool is_temporary_name(const std::string& name, long* pid) {
+  // ".NAME.tmp.PID.N" (temporary_name): a dot, a non-empty NAME, ".tmp.", digits, '.', digits.
+  if (name.size() < 2 || name[0] != '.') return false;
+  const std::size_t tag = name.rfind(".tmp.");
+  if (tag == std::string::npos || tag < 2) return false;
+  const std::string rest = name.substr(tag + 5);
+  const std::size_t dot = rest.find('.');
+  if (dot == 0 || dot == std::string::npos || dot + 1 == rest.size()) return false;
+  auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 18 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(rest.substr(0, dot)) || !digits(rest.substr(dot + 1))) return false;
+  if (pid) *pid = std::stol(rest.substr(0, dot));
+  return true;
+}
+
+std::size_t remove_stale_temporaries(const fs::path& dir, int depth) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec);
+  for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    std::error_code tec;
+    const bool is_dir = it->is_directory(tec) && !it->is_symlink(tec);
+    if (is_dir) {
+      if (it.depth() >= depth) it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_symlink(tec) || !it->is_regular_file(tec)) continue;
+    long pid = 0;
+    if (!is_temporary_name(it->path().filename().string(), &pid)) continue;
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    // A live process (or one of another user: EPERM) keeps its file.
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code rec;
+    if (fs::remove(it->path(), rec)) ++removed;
+  }
+  return removed;
 }
 
 std::string read_file(const fs::path& path) {

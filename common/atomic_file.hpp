@@ -56,6 +56,16 @@ class AtomicOfstream {
   bool committed_ = false;
 };
 
+/// Removes the temporary files `.NAME.tmp.PID.N` that writes killed half-way left in `dir`
+/// and its subfolders down to `depth` levels (0: `dir` only), if the process PID no longer
+/// exists (kill(PID, 0) fails with ESRCH); a live process's are never touched, nor is any
+/// other file. Symbolic links are not followed; folders that cannot be read are passed over.
+/// Returns the number of files removed.
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir, int depth = 1);
+
+/// Whether `name` is the name of such a temporary file; its PID into `pid` if so.
+bool is_temporary_name(const std::string& name, long* pid = nullptr);
+
 /// Reads a whole file; throws InputError naming the path if it cannot be read.
 std::string read_file(const std::filesystem::path& path);
 

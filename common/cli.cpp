@@ -502,6 +502,10 @@ int run_main(int argc, char** argv) {
       // The output folder is made and tried for writing before anything is computed: a
       // command whose results cannot be written fails at once, not after an hour.
       ensure_writable_folder(ctx.out);
+      // The temporaries that killed writes of earlier commands left (in the folder and in
+      // its subfolders, e.g. runs/ and vtu/), of processes that no longer exist.
+      if (const std::size_t n = remove_stale_temporaries(ctx.out, 1))
+        spdlog::info("removed {} temporary file(s) of killed earlier runs from {}", n, ctx.out.string());
       return s.command->run(ctx);
     } catch (const InputError& e) {
       std::fprintf(stderr, "%s%s\n", prefix.c_str(), e.what());

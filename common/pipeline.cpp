@@ -399,6 +399,10 @@ std::vector<JobStatus> Pipeline::status() const {
 std::vector<StageReport> Pipeline::run(int workers) {
   workers = std::max(1, workers);
   const RunLock lock(root_);
+  // The temporaries of writes that killed runs and jobs left anywhere in the run folder (a
+  // job's own command cleans only its folder and the one below, and only when it reruns).
+  if (const std::size_t n = remove_stale_temporaries(root_, 8))
+    spdlog::info("run: removed {} temporary file(s) of killed earlier runs", n);
   const StopSignals stop_signals;
   const HeldExecutable held(executable_);
   // argv[0] of the jobs: the executable's path (resolved when it is /proc/self/exe).

@@ -256,3 +256,26 @@ TEST(CommandLine, AFailedWriteKeepsTheOldFileAndNamesThePathAndTheReason) {
   for (const auto& e : std::filesystem::directory_iterator(d))
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
+
+// The temporaries a killed write left in --out are removed by the next command in it if
+// their process has ended; a live process's are kept.
+TEST(CommandLine, TheNextCommandRemovesTheStaleTemporariesOfKilledWrites) {
+  const auto d = fresh_dir("stale_tmp");
+  const pid_t dead = [] {
+    const pid_t pid = ::fork();
+    if (pid == 0) ::_exit(0);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return pid;
+  }();
+  const auto stale = d / (".biaxial.csv.tmp." + std::to_string(dead) + ".0");
+  const auto stale_below = d / "runs" / (".start.state.tmp." + std::to_string(dead) + ".4");
+  const auto live = d / (".summary.json.tmp." + std::to_string(::getpid()) + ".0");
+  for (const auto& f : {stale, stale_below, live}) soilprobe::write_file_atomic(f, "half");
+  const Result r = run(kDrive + "--out " + d.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_FALSE(std::filesystem::exists(stale_below));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_TRUE(contains(r.output, "removed 2 temporary file(s)")) << r.output;
+}

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -72,6 +75,53 @@ TEST(AtomicFile, AFullDiskIsNamed) {
   EXPECT_NE(text.find(std::strerror(ENOSPC)), std::string::npos) << text;
   EXPECT_NE(text.find("ENOSPC"), std::string::npos) << text;
   EXPECT_NE(describe_errno(EACCES).find(std::strerror(EACCES)), std::string::npos);
+}
+
+namespace {
+// The PID of a process that has ended (a child, waited for).
+pid_t dead_pid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
+}
+}  // namespace
+
+TEST(AtomicFile, TemporaryNamesAreRecognised) {
+  long pid = 0;
+  EXPECT_TRUE(is_temporary_name(".biaxial.csv.tmp.1234.0", &pid));
+  EXPECT_EQ(pid, 1234);
+  EXPECT_TRUE(is_temporary_name(".a.tmp.b.tmp.7.12", &pid));
+  EXPECT_EQ(pid, 7);
+  for (const char* name : {"biaxial.csv.tmp.1234.0", ".tmp.1.2", ".a.tmp.1.", ".a.tmp..2", ".a.tmp.x.2",
+                           ".a.tmp.1.2x", ".a.csv", ".run.lock", ".a.tmp.12"})
+    EXPECT_FALSE(is_temporary_name(name)) << name;
+}
+
+// A kill during a write leaves `.NAME.tmp.PID.N`: the next command removes those of dead
+// processes, in the folder and the one below, never a live process's or any other file.
+TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemoved) {
+  const fs::path d = temp_dir("stale");
+  const std::string dead = std::to_string(dead_pid());
+  const std::string live = std::to_string(::getppid());  // (this test's parent lives on)
+  const std::string mine = std::to_string(::getpid());
+  for (const fs::path& f : {d / (".summary.json.tmp." + dead + ".0"), d / "runs" / (".probe_001.json.tmp." + dead + ".3"),
+                            d / (".biaxial.csv.tmp." + live + ".0"), d / (".biaxial.csv.tmp." + mine + ".1"),
+                            d / "runs" / "deep" / (".x.tmp." + dead + ".0"), d / (".keep.tmp." + dead),
+                            d / "summary.json", d / ".job.json"})
+    write_file_atomic(f, "x");
+  EXPECT_EQ(remove_stale_temporaries(d, 1), 2u);
+  EXPECT_FALSE(fs::exists(d / (".summary.json.tmp." + dead + ".0")));
+  EXPECT_FALSE(fs::exists(d / "runs" / (".probe_001.json.tmp." + dead + ".3")));
+  EXPECT_TRUE(fs::exists(d / (".biaxial.csv.tmp." + live + ".0")));
+  EXPECT_TRUE(fs::exists(d / (".biaxial.csv.tmp." + mine + ".1")));
+  EXPECT_TRUE(fs::exists(d / "runs" / "deep" / (".x.tmp." + dead + ".0")));  // below the depth
+  EXPECT_TRUE(fs::exists(d / (".keep.tmp." + dead)));
+  EXPECT_TRUE(fs::exists(d / "summary.json"));
+  EXPECT_TRUE(fs::exists(d / ".job.json"));
+  EXPECT_EQ(remove_stale_temporaries(d, 2), 1u);
+  EXPECT_EQ(remove_stale_temporaries(d / "missing", 2), 0u);
 }
 
 TEST(AtomicFile, ReadingAMissingFileNamesIt) {
