@@ -7,10 +7,12 @@
 //          peak_q_over_p, viscous_q_share_at_peak, ...)
 //   ... --quasi-static-check   -> the test again at twice the strain rate (t0/2), and
 //                                 quasi_static_check.json comparing the q/p and e curves
-// A killed test resumes from its checkpoint (biaxial.partial.*) when run again with the
+// A killed test resumes from its checkpoints (biaxial.partial.*, and biaxial_approach.partial.*
+// of the approach to the isotropic start) when run again with the
 // same arguments (dem/run_checkpoint.hpp).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "app/dem_experiment_options.hpp"
 #include "common/biaxial_summary.hpp"
@@ -114,8 +116,14 @@ class BiaxialCommand final : public cli::Command {
            {{"alpha4", s.approach.alpha4},
             {"relaxation", s.approach.relaxation.to_json()},
             {"require_equilibrium", s.approach.require_equilibrium}}}};
-      return dem::RunCheckpoint(ctx.out / stem, sha256_hex(inputs.dump()));
+      const std::string fingerprint = sha256_hex(inputs.dump());
+      // The axial loading's and the approach's (<stem>_approach.partial.*) checkpoints.
+      return std::pair{dem::RunCheckpoint(ctx.out / stem, fingerprint),
+                       dem::RunCheckpoint(ctx.out / (stem + "_approach"), fingerprint)};
     };
+    // The checkpoints are removed when every result is written (summary.json last): a kill
+    // before that resumes from them instead of starting over.
+    std::vector<dem::RunCheckpoint> checkpoints;
     auto run_once = [&](double rate_factor, const std::string& label, const std::string& stem) {
       dem::Simulation sim = dem_.load_start(state_file);
       dem_parameters = sim.parameters().to_json();
@@ -123,15 +131,16 @@ class BiaxialCommand final : public cli::Command {
       sim.set_threads(threads_ > 0 ? threads_ : dem_.worker_count());
       dem::BiaxialSettings s = settings;
       s.strain_rate_per_ts *= rate_factor;
-      dem::RunCheckpoint checkpoint = checkpoint_for(sim, s, stem);
+      auto [checkpoint, approach] = checkpoint_for(sim, s, stem);
       Progress progress(label, 1.0);
-      CsvTable t = dem::run_biaxial(sim, prog, s, [&](double f) { progress.update(f); }, &checkpoint);
+      CsvTable t = dem::run_biaxial(sim, prog, s, [&](double f) { progress.update(f); }, &checkpoint, &approach);
       progress.finish();
-      return std::pair{t, checkpoint};
+      checkpoints.push_back(checkpoint);
+      checkpoints.push_back(approach);
+      return t;
     };
-    const auto [table, checkpoint] = run_once(1.0, "biaxial", "biaxial");
+    const CsvTable table = run_once(1.0, "biaxial", "biaxial");
     table.write(ctx.out / schema::kBiaxialCsv, prov);
-    checkpoint.remove();
     const BiaxialSummary s = summarize_biaxial(table, "biaxial");
     nlohmann::json summary = s.to_json();
     summary[schema::key::program] = "biaxial";
@@ -149,9 +158,8 @@ class BiaxialCommand final : public cli::Command {
                  s.friction_angle_deg, s.dilatancy_angle_deg, s.poisson_initial, s.peak_q_over_p,
                  viscous.at_peak, viscous.max_to_peak);
     if (quasi_static_check_) {
-      const auto [fast, fast_checkpoint] = run_once(2.0, "biaxial (t0/2)", "biaxial_half_t0");
+      const CsvTable fast = run_once(2.0, "biaxial (t0/2)", "biaxial_half_t0");
       fast.write(ctx.out / "biaxial_half_t0.csv", prov);
-      fast_checkpoint.remove();
       // Response per row: (e, q/p) at the same axial strain (same row index).
       auto pairs = [](const CsvTable& t) {
         std::vector<std::pair<double, double>> v;
@@ -187,6 +195,7 @@ class BiaxialCommand final : public cli::Command {
                    qs.relative_change, rc.passed ? "passed" : "NOT passed: lower --strain-rate");
     }
     write_json_result(ctx.out / schema::kSummaryJson, summary, prov);
+    for (const dem::RunCheckpoint& c : checkpoints) c.remove();
     return 0;
   }
 

@@ -19,7 +19,7 @@ void BiaxialSettings::validate(const std::string& where) const {
 
 CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program,
                      const BiaxialSettings& settings, const std::function<void(double)>& progress,
-                     RunCheckpoint* checkpoint) {
+                     RunCheckpoint* checkpoint, RunCheckpoint* approach_checkpoint) {
   program.validate("biaxial");
   settings.validate("biaxial");
   std::vector<std::string> cols = schema::biaxial_columns();
@@ -51,7 +51,7 @@ CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program
     spdlog::info("biaxial: resuming at row {} of {} (checkpoint {})", first_row, rows,
                  checkpoint->progress_file().filename().string());
   } else {
-    bring_to_stress(sim, {program.lateral_Pa, 0.0}, settings.approach);
+    bring_to_stress(sim, {program.lateral_Pa, 0.0}, settings.approach, {}, approach_checkpoint);
     W0 = sim.width(), H0 = sim.height();
   }
   auto add_row = [&] {

@@ -33,11 +33,14 @@ struct BiaxialSettings {
 /// With a checkpoint (dem/run_checkpoint.hpp; its fingerprint must name `sim`'s start state
 /// and these settings) the test saves its state, frame and rows now and then during the
 /// axial loading, and a test that finds a checkpoint of its inputs continues from it
-/// instead of from `sim`: the table is bit-identical to an uninterrupted test's. The
-/// caller removes the checkpoint when the result is written.
+/// instead of from `sim`: the table is bit-identical to an uninterrupted test's.
+/// `approach_checkpoint` (its own files, the same fingerprint) is that of the approach to
+/// the isotropic start (dem::bring_to_stress): a test killed during the approach's
+/// relaxation continues it from there. The caller removes both when the results are
+/// written.
 CsvTable run_biaxial(Simulation& sim, const loading::BiaxialCompression& program,
                      const BiaxialSettings& settings,
                      const std::function<void(double)>& progress = {},
-                     RunCheckpoint* checkpoint = nullptr);
+                     RunCheckpoint* checkpoint = nullptr, RunCheckpoint* approach_checkpoint = nullptr);
 
 }  // namespace soilprobe::dem

@@ -195,6 +195,46 @@ TEST(RunCheckpoint, AKilledBiaxialTestResumesToTheBitsOfAnUninterruptedOne) {
   EXPECT_EQ(c.step_count(), a.step_count());
 }
 
+// The approach of a biaxial test to its isotropic start (here: from p0 to 1.2 p0, a ramp and
+// a relaxation checked every 2 t_s) keeps a checkpoint of its own: a test killed during the
+// approach continues it and ends in the bits of an uninterrupted test.
+TEST(RunCheckpoint, ABiaxialTestKilledInItsApproachResumesToTheBitsOfAnUninterruptedOne) {
+  loading::BiaxialCompression prog;
+  prog.lateral_Pa = 1.2 * demanded_stress_point(test::small_isotropic_packing()).p_Pa;
+  prog.axial_strain = 1e-3;
+  prog.increments = 4;
+  BiaxialSettings settings;
+  settings.approach = quick_loading();
+  settings.approach.relaxation.kinetic_ratio = 3e-5;
+  settings.approach.relaxation.check_interval_ratio = 2.0;
+  settings.approach.relaxation.max_time_ratio = 100.0;
+  settings.strain_rate_per_ts = 1e-4;
+
+  Simulation a = test::small_isotropic_packing();
+  const fs::path dir = fresh_dir("biaxial_approach");
+  RunCheckpoint counting(dir / "count_approach", "inputs-1", 0.0);
+  const soilprobe::CsvTable whole = run_biaxial(a, prog, settings, {}, nullptr, &counting);
+  ASSERT_GE(counting.saves(), 2) << "the approach saved too few checkpoints to be killed in it";
+
+  Simulation b = test::small_isotropic_packing();
+  RunCheckpoint main_dying(dir / "biaxial", "inputs-1", 0.0);
+  RunCheckpoint approach_dying = dying_checkpoint(dir / "biaxial_approach", 1);
+  EXPECT_THROW(run_biaxial(b, prog, settings, {}, &main_dying, &approach_dying), Killed);
+  ASSERT_TRUE(fs::exists(approach_dying.state_file()));
+  EXPECT_FALSE(fs::exists(main_dying.state_file()));  // killed before the axial loading
+
+  Simulation c = test::small_isotropic_packing();  // the job starts again from its input
+  RunCheckpoint main_again(dir / "biaxial", "inputs-1", 0.0);
+  RunCheckpoint approach_again(dir / "biaxial_approach", "inputs-1", 0.0);
+  const soilprobe::CsvTable resumed = run_biaxial(c, prog, settings, {}, &main_again, &approach_again);
+  EXPECT_EQ(approach_again.saves(), counting.saves() - 1);  // the first save was not made again
+  ASSERT_EQ(resumed.rows(), whole.rows());
+  for (std::size_t r = 0; r < whole.rows(); ++r)
+    for (std::size_t k = 0; k < whole.columns().size(); ++k)
+      EXPECT_EQ(resumed.at(r, k), whole.at(r, k)) << "row " << r << " column " << whole.columns()[k];
+  EXPECT_TRUE(same_bytes(serialize_state(c.state()), serialize_state(a.state())));
+}
+
 TEST(RunCheckpoint, ACampaignRemovesARunsCheckpointWhenItStoresTheRun) {
   const fs::path dir = fresh_dir("campaign");
   const Campaign campaign(dir, "fp");
