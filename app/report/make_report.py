@@ -21,6 +21,7 @@ they are never used to compute anything.
 """
 import argparse
 import base64
+import errno
 import glob
 import hashlib
 import html
@@ -985,13 +986,26 @@ def main():
             f"{html.escape(args.version)}. Paper: Alonso-Marroquin &amp; Herrmann, <i>Investigation of the "
             f"incremental response of soils using a discrete element model</i>.</p><nav>{nav}</nav>"
             f"{''.join(body)}</body></html>")
-    os.makedirs(args.out, exist_ok=True)
-    tmp = os.path.join(args.out, ".index.html.tmp")
-    with open(tmp, "w") as f:
-        f.write(page)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, os.path.join(args.out, "index.html"))  # atomic, like every soilprobe result
+    # Written like every soilprobe result: a temporary file named .NAME.tmp.PID.N (which the
+    # next soilprobe command in the folder removes if a kill left it), fsynced, renamed.
+    # A write that fails is an output failure: exit code 4 (docs/command-line.md).
+    target = os.path.join(args.out, "index.html")
+    tmp = os.path.join(args.out, f".index.html.tmp.{os.getpid()}.0")
+    try:
+        os.makedirs(args.out, exist_ok=True)
+        with open(tmp, "w") as f:
+            f.write(page)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except OSError as e:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        name = errno.errorcode.get(e.errno, "") if e.errno else ""
+        print(f"report: cannot write '{target}': {e.strerror}" + (f" ({name})" if name else ""), file=sys.stderr)
+        return 4
     if errors:
         print(f"report: {errors} section(s) failed; see above", file=sys.stderr)
     return 0

@@ -267,3 +267,31 @@ TEST(ReportInputs, AnImplausibleValueIsPrintedWithItsReason) {
   EXPECT_NE(html.find("2.7 +- 0.04"), std::string::npos);
   EXPECT_NE(html.find("0.7 [implausible: outside (0, 0.5)]"), std::string::npos) << "a law's own Poisson ratio";
 }
+
+// The report script is started without a shell: its arguments reach it as they are, however
+// they are spelled (quotes, $(...), ;), and its exit code is the command's.
+TEST(ReportCommand, TheScriptIsStartedWithoutAShellAndItsExitCodePassedOn) {
+  const fs::path work = fresh_dir("report_spawn");
+  const fs::path run = work / "run 'a'; $(touch pwned) `touch pwned2`";
+  fs::create_directories(run);
+  const fs::path fake = work / "fake-python";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done > \"" << (work / "args.txt").string()
+      << "\"\nexit 7\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  // (SOILPROBE_PYTHON would replace --python.)
+  const auto r = run_shell("cd '" + work.string() + "' && env -u SOILPROBE_PYTHON " + soilprobe_exe() + " report --python '" + fake.string() +
+                           "' --run \"" + std::string("run 'a'; \\$(touch pwned) \\`touch pwned2\\`") + "\" --out rep 2>&1");
+  EXPECT_EQ(r.code, 7) << r.output;
+  const std::string args = slurp(work / "args.txt");
+  EXPECT_NE(args.find("--run\nrun 'a'; $(touch pwned) `touch pwned2`\n--out\nrep\n"), std::string::npos) << args;
+  EXPECT_FALSE(fs::exists(work / "pwned"));
+  EXPECT_FALSE(fs::exists(work / "pwned2"));
+  // An interpreter that does not exist is named (bad input).
+  const auto missing = run_shell("env -u SOILPROBE_PYTHON " + soilprobe_exe() + " report --python /nonexistent/python3 --run '" + work.string() +
+                                 "' --out '" + (work / "rep").string() + "' 2>&1");
+  EXPECT_EQ(missing.code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("/nonexistent/python3"), std::string::npos) << missing.output;
+}
