@@ -157,11 +157,22 @@ class CalibrateCommand final : public cli::Command {
 
   int run(const cli::CommandContext& ctx) override {
     Provenance prov = ctx.provenance();
+    // The fit tables, written with params.json once every input is read and every fit done:
+    // a command that fails on its input writes nothing (a failed run once left local_fit.csv
+    // of the new data beside the params.json of the old).
+    std::vector<std::pair<fs::path, CsvTable>> tables;
     ParamsFile params;
     const auto envelope_files = split_list(envelope_, "envelope");
     const auto biaxial_files = split_list(biaxial_, "biaxial");
     if (envelope_files.empty() && biaxial_files.empty() && stairs_.empty() && yield_.empty())
       throw InputError("calibrate: nothing to fit; expected --envelope, --biaxial, --stairs or --yield");
+    // The stair and yield tables are used after the law fits: read and checked first, so
+    // that a bad one fails at once rather than after the fits.
+    if (!stairs_.empty())
+      schema::require_values(read_existing(stairs_, "stairs"), {schema::col::step, schema::col::delta_eps}, stairs_);
+    if (!yield_.empty())
+      schema::require_values(read_existing(yield_, "yield"),
+                             {schema::col::theta_deg, schema::col::reload, schema::col::de, schema::col::dgamma}, yield_);
 
     // ---------------------------------------------------------------- local fits
     std::vector<EnvelopeData> envelopes;
@@ -211,7 +222,7 @@ class CalibrateCommand final : public cli::Command {
     }
     if (!envelope_files.empty()) {
       params.add_section("local_fits", local_fits);
-      local_table.write(ctx.out / "local_fit.csv", prov);
+      tables.emplace_back(ctx.out / "local_fit.csv", local_table);
     }
     if (!from_fit.empty())
       params.add_section("second_order_work", {{"from_elasto_plastic_fit", stability_to_json(from_fit)},
@@ -221,7 +232,7 @@ class CalibrateCommand final : public cli::Command {
       params.add_section("plastic_modulus", f.summary.to_json());
       CsvTable t({"p_Pa", "q_Pa", "h_Pa", "h_fit_Pa"});
       for (const auto& s : moduli) t.add_row({s.p_Pa, s.q_Pa, s.value, f.law(s.p_Pa, s.q_Pa)});
-      t.write(ctx.out / "plastic_modulus_fit.csv", prov);
+      tables.emplace_back(ctx.out / "plastic_modulus_fit.csv", t);
     } else if (!envelope_files.empty()) {
       spdlog::info("h(p,q) not fitted: {} envelope(s) with a known state, 5 needed", moduli.size());
     }
@@ -233,6 +244,7 @@ class CalibrateCommand final : public cli::Command {
       const CsvTable t = read_existing(file, "biaxial");
       prov.add_input(file);
       biaxial.push_back(BiaxialData::from_table(t, file));
+      schema::require_values(t, {schema::col::p}, file);
       const auto p = t.column(schema::col::p), q = t.column(schema::col::q);
       const std::size_t i = static_cast<std::size_t>(std::max_element(q.begin(), q.end()) - q.begin());
       peaks.push_back({p[i], q[i], q[i]});
@@ -242,7 +254,7 @@ class CalibrateCommand final : public cli::Command {
       params.add_section("failure_line", f.summary.to_json());
       CsvTable t({"p_Pa", "q_Pa", "q_fit_Pa"});
       for (const auto& s : peaks) t.add_row({s.p_Pa, s.q_Pa, f.line(s.p_Pa)});
-      t.write(ctx.out / "failure_line_fit.csv", prov);
+      tables.emplace_back(ctx.out / "failure_line_fit.csv", t);
     } else if (!peaks.empty()) {
       spdlog::info("failure line not fitted: {} biaxial test(s), 3 needed", peaks.size());
     }
@@ -327,10 +339,15 @@ class CalibrateCommand final : public cli::Command {
                        "parameters, --fit, or more kinds of data would determine them)",
                        task.law, fit.model.fit.covariance_message);
         params.add_model(task.law, fit.model);
-        fit.table.write(ctx.out / ("law_" + task.tag + "_fit.csv"), prov);
+        tables.emplace_back(ctx.out / ("law_" + task.tag + "_fit.csv"), fit.table);
         law_groups_[task.law] = fit.groups_json();
       }
-      if (first_error) std::rethrow_exception(first_error);
+      if (first_error) {
+        // (A computation failure, not bad input: the inputs were read and the fits that
+        // succeeded keep their tables, as the comment above says.)
+        for (const auto& [path, table] : tables) table.write(path, prov);
+        std::rethrow_exception(first_error);
+      }
     }
     if (!law_groups_.empty()) params.add_section("law_fit_groups", law_groups_);
 
@@ -338,7 +355,7 @@ class CalibrateCommand final : public cli::Command {
     if (!stairs_.empty()) {
       const CsvTable t = read_existing(stairs_, "stairs");
       prov.add_input(stairs_);
-      schema::require_columns(t, {schema::col::step, schema::col::delta_eps}, stairs_);
+      schema::require_values(t, {schema::col::step, schema::col::delta_eps}, stairs_);
       const auto r = extrapolate_to_zero_step(t.column(schema::col::step), t.column(schema::col::delta_eps));
       params.add_section("superposition", r.to_json(tolerance_));
     }
@@ -347,8 +364,8 @@ class CalibrateCommand final : public cli::Command {
     if (!yield_.empty()) {
       const CsvTable t = read_existing(yield_, "yield");
       prov.add_input(yield_);
-      schema::require_columns(t, {schema::col::theta_deg, schema::col::reload, schema::col::de,
-                                  schema::col::dgamma}, yield_);
+      schema::require_values(t, {schema::col::theta_deg, schema::col::reload, schema::col::de,
+                                 schema::col::dgamma}, yield_);
       const auto th = t.column(schema::col::theta_deg), x = t.column(schema::col::reload),
                  de = t.column(schema::col::de), dg = t.column(schema::col::dgamma);
       std::map<double, ReloadCurve> curves;
@@ -369,6 +386,7 @@ class CalibrateCommand final : public cli::Command {
                                    {"strain_measure", "sqrt(de^2 + dgamma^2) from the reload start"}});
     }
 
+    for (const auto& [path, table] : tables) table.write(path, prov);
     params.write(ctx.out / "params.json", prov);
     spdlog::info("wrote {}", (ctx.out / "params.json").string());
     return 0;

@@ -98,6 +98,7 @@ class FemCommand final : public soilprobe::cli::Command {
     opt.limit_point_tangent = limit_point_tangent_;
     opt.line_search = !no_line_search_;
     opt.predictor = fem::parse_predictor(predictor_, "--predictor");
+    fem::check_linear_solver(linear_solver_, "--linear-solver");
     opt.linear_solver = linear_solver_;
     opt.imperfection.kind = fem::parse_imperfection_kind(imperfection_, "--imperfection");
     opt.imperfection.parameter = imperfection_parameter_;

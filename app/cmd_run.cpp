@@ -25,6 +25,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/pipeline.hpp"
+#include "constitutive/material_registry.hpp"
 #include "common/progress.hpp"
 
 namespace {
@@ -505,6 +506,27 @@ class RunCommand final : public soilprobe::cli::Command {
       if (!(r >= 0 && r < 1))
         throw soilprobe::InputError("option --probe-q-ratio: expected 0 <= q/p < 1, got " + num(r));
     if (laws_.empty()) throw soilprobe::InputError("option --laws: expected at least one law");
+    // Every law by its name now (and under --status), not at the calibration stage after
+    // the whole DEM stage.
+    for (const std::string& law : laws_) {
+      if (law.rfind("umat:", 0) == 0) {
+        const std::string rest = law.substr(5);
+        const std::size_t colon = rest.find(':');
+        const std::string lib = rest.substr(0, colon);
+        if (lib.empty() || colon == std::string::npos || colon + 1 == rest.size())
+          throw soilprobe::InputError("option --laws: '" + law + "': expected umat:LIB.so:CMNAME[:NSTATV]");
+        if (!std::filesystem::exists(lib))
+          throw soilprobe::InputError("option --laws: '" + law + "': the library '" + lib + "' does not exist");
+        continue;
+      }
+      const auto& known = soilprobe::constitutive::builtin_materials();
+      if (std::none_of(known.begin(), known.end(), [&](const auto& m) { return m.name == law; })) {
+        std::string names;
+        for (const auto& m : known) names += (names.empty() ? "" : ", ") + m.name;
+        throw soilprobe::InputError("option --laws: unknown law '" + law + "' (expected one of " + names +
+                                    ", or umat:LIB.so:CMNAME[:NSTATV])");
+      }
+    }
     if (stair_steps_.empty())
       throw soilprobe::InputError("option --stair-steps: expected at least one step size");
     for (double x : stair_steps_)

@@ -9,6 +9,7 @@
 
 #include "common/conventions.hpp"
 #include "common/error.hpp"
+#include "common/response_schema.hpp"
 #include "common/result_files.hpp"
 
 namespace soilprobe::calibration {
@@ -90,6 +91,7 @@ Envelope Envelope::read_csv(const std::filesystem::path& path) {
       throw InputError(path.string() + ": missing column '" + name +
                        "'; expected the columns theta_deg, dp_Pa, dq_Pa, de, dgamma");
   }
+  schema::require_values(t, {c::theta_deg, c::dp, c::dq, c::de, c::dgamma}, path.string());
   const auto th = t.column(c::theta_deg), dp = t.column(c::dp), dq = t.column(c::dq),
              de = t.column(c::de), dg = t.column(c::dgamma);
   Envelope env;

@@ -406,6 +406,10 @@ BiaxialData BiaxialData::from_table(const CsvTable& t, const std::string& source
   schema::require_columns(t, {schema::col::axial_strain, schema::col::sigma_l, schema::col::q,
                               schema::col::e},
                           source);
+  // Strains are plain numbers (0.01, not 1 %): a compression-positive axial strain in [0, 1).
+  schema::require_values(t, {schema::col::axial_strain}, source, -1e-9, 0.999,
+                         "a compression-positive axial strain in [0, 1) (a plain number, not percent)");
+  schema::require_values(t, {schema::col::sigma_l, schema::col::q, schema::col::e}, source);
   if (t.rows() < 3) throw InputError(source + ": a biaxial curve needs at least 3 rows");
   BiaxialData b;
   b.source = source;

@@ -474,6 +474,25 @@ int run_main(int argc, char** argv) {
     s.command->add_options(*s.options);
   }
 
+  // The first word that is not an option (or --log-level's value) names the subcommand; CLI11
+  // says only "A subcommand is required" of one it does not know.
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--log-level") {
+      ++i;
+      continue;
+    }
+    if (a.empty() || a[0] == '-') continue;
+    if (std::find(names.begin(), names.end(), a) == names.end()) {
+      std::string known;
+      for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+      std::fprintf(stderr, "soilprobe: error: unknown subcommand '%s' (expected one of: %s)\n", a.c_str(),
+                   known.c_str());
+      return exit_code::bad_input;
+    }
+    break;
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,9 @@
 #include "common/response_schema.hpp"
 
+#include <cmath>
+
 #include "common/error.hpp"
+#include "common/text.hpp"
 
 namespace soilprobe::schema {
 
@@ -22,6 +25,25 @@ void require_columns(const CsvTable& table, const std::vector<std::string>& colu
     bool present = false;
     for (const auto& have : table.columns()) present = present || have == c;
     if (!present) throw InputError(where + ": missing column '" + c + "'");
+  }
+}
+
+void require_values(const CsvTable& table, const std::vector<std::string>& columns,
+                    const std::string& where, double min, double max, const std::string& expected) {
+  require_columns(table, columns, where);
+  std::string want = expected;
+  if (want.empty()) {
+    want = "a finite number";
+    if (min > -1e300 || max < 1e300) want += " in [" + exact_number(min) + ", " + exact_number(max) + "]";
+  }
+  for (const auto& c : columns) {
+    const std::size_t k = table.column_index(c);
+    for (std::size_t r = 0; r < table.rows(); ++r) {
+      const double v = table.at(r, k);
+      if (!std::isfinite(v) || v < min || v > max)
+        throw InputError(where + ": row " + std::to_string(r + 1) + ", column '" + c + "': expected " + want +
+                         ", got " + exact_number(v));
+    }
   }
 }
 

@@ -108,6 +108,13 @@ BiaxialRow biaxial_row(const CsvTable& table, std::size_t r);
 /// Throws InputError naming `where` and the first missing column.
 void require_columns(const CsvTable& table, const std::vector<std::string>& columns,
                      const std::string& where);
+/// Throws InputError "WHERE: row R (of the data rows), column 'C': expected EXPECTED, got V"
+/// unless every value of `columns` (which must exist: require_columns) is finite and in
+/// [min, max]. The readers of result tables call it on the columns they use, so that a NaN
+/// or a strain in percent is named where it is, not met later as a failed fit.
+void require_values(const CsvTable& table, const std::vector<std::string>& columns,
+                    const std::string& where, double min = -1e300, double max = 1e300,
+                    const std::string& expected = "");
 
 // ---------------------------------------------------------------------------------------
 // envelope.csv: one row per probe direction (strain response to a stress probe)

@@ -31,11 +31,14 @@ inline std::vector<std::string> split_commas(const std::string& text) {
 }
 
 /// Reads the whole of `text` (blanks around it allowed) as a number into `v`: false if any
-/// of it is not part of the number (strtod alone reads "1e8x" as 1e8). nan and inf read;
+/// of it is not part of the number (strtod alone reads "1e8x" as 1e8), or it is hexadecimal
+/// ("0x10"). nan and inf read;
 /// a caller that wants a finite value checks it.
 inline bool parse_whole_number(std::string_view text, double& v) {
   const std::string t = trim_blanks(text);
   if (t.empty()) return false;
+  // (strtod also reads hexadecimal, "0x10" as 16: no soilprobe input is written so.)
+  if (t.find_first_of("xX") != std::string::npos) return false;
   char* end = nullptr;
   v = std::strtod(t.c_str(), &end);
   return end == t.c_str() + t.size();

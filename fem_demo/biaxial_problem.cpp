@@ -6,6 +6,8 @@
 // algorithm; every other member is one step of it.
 #include "fem_demo/biaxial_problem.hpp"
 
+#include <Amesos.h>
+
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
@@ -82,6 +84,17 @@ BiaxialOptions::Predictor parse_predictor(const std::string& text, const std::st
   if (text == "tangent") return BiaxialOptions::Predictor::tangent;
   if (text == "extrapolated") return BiaxialOptions::Predictor::extrapolated;
   throw InputError(describe_bad_value("fem", key, "tangent | extrapolated", "'" + text + "'"));
+}
+
+void check_linear_solver(const std::string& text, const std::string& key) {
+  if (text == "gmres-amg") return;
+  Amesos factory;
+  if (text.rfind("Amesos_", 0) == 0 && factory.Query(text.c_str())) return;
+  std::string have = "gmres-amg";
+  for (const char* s : {"Amesos_Klu", "Amesos_Lapack", "Amesos_Umfpack", "Amesos_Mumps", "Amesos_Superlu",
+                        "Amesos_Superludist", "Amesos_Pardiso", "Amesos_Scalapack", "Amesos_Taucs", "Amesos_Dscpack"})
+    if (factory.Query(s)) have += std::string(" | ") + s;
+  throw InputError(describe_bad_value("fem", key, have, "'" + text + "'"));
 }
 
 int mpi_rank() { return static_cast<int>(dealii::Utilities::MPI::this_mpi_process(world())); }

@@ -191,6 +191,10 @@ class BiaxialProblem {
 /// "tangent" | "extrapolated" -> Predictor; InputError naming `key` otherwise.
 BiaxialOptions::Predictor parse_predictor(const std::string& text, const std::string& key);
 
+/// Checks a --linear-solver value: "gmres-amg" or an Amesos direct solver this Trilinos
+/// has (Amesos_Klu, Amesos_Mumps, ...); InputError naming `key` and the ones it has otherwise.
+void check_linear_solver(const std::string& text, const std::string& key);
+
 /// MPI: initialized on first use (a single process is an MPI singleton). Rank and size of
 /// MPI_COMM_WORLD.
 int mpi_rank();

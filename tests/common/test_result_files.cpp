@@ -11,7 +11,9 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/response_schema.hpp"
 #include "common/result_files.hpp"
+#include "common/text.hpp"
 
 using namespace soilprobe;
 namespace fs = std::filesystem;
@@ -231,4 +233,29 @@ TEST(JsonResult, CarriesProvenanceBesideThePayload) {
   EXPECT_EQ(j["provenance"]["seed"], 7);
   write_file_atomic(d / "broken.json", "{\"a\": ");
   EXPECT_THROW(read_json_file(d / "broken.json"), InputError);
+}
+
+// Hexadecimal is no number of a soilprobe input (strtod reads "0x10" as 16).
+TEST(CsvTable, AHexadecimalFieldIsRefused) {
+  double v = 0;
+  EXPECT_FALSE(parse_whole_number("0x10", v));
+  EXPECT_FALSE(parse_whole_number(" 0X1p3 ", v));
+  EXPECT_TRUE(parse_whole_number("1e3", v));
+  EXPECT_EQ(v, 1000.0);
+}
+
+// The readers of result tables name a NaN or a value out of range by file, row and column.
+TEST(CsvTable, RequiredValuesAreNamedByRowAndColumn) {
+  CsvTable t({"a", "b"});
+  t.add_row({0.0, 1.0});
+  t.add_row({std::nan(""), 2.0});
+  EXPECT_NO_THROW(schema::require_values(t, {"b"}, "t.csv", 0.0, 2.0));
+  try {
+    schema::require_values(t, {"a"}, "t.csv");
+    FAIL() << "a NaN was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "t.csv: row 2, column 'a': expected a finite number, got nan");
+  }
+  EXPECT_THROW(schema::require_values(t, {"b"}, "t.csv", 0.0, 1.5), InputError);
+  EXPECT_THROW(schema::require_values(t, {"c"}, "t.csv"), InputError);
 }
