@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -37,6 +38,17 @@ void fsync_path(const fs::path& p) {
 void ensure_parent(const fs::path& path) {
   const fs::path parent = path.parent_path();
   if (!parent.empty()) create_output_directories(parent);
+}
+
+// The kill test's instrument (tests/robustness/test_kill.cpp): SOILPROBE_TEST_KILL_BEFORE_RENAME=N
+// makes the process SIGKILL itself just before its N-th rename of a temporary file onto its
+// target (the temporary written and synced: the state a kill between the two leaves).
+void maybe_die_before_rename() {
+  static std::atomic<long> left{[] {
+    const char* v = std::getenv("SOILPROBE_TEST_KILL_BEFORE_RENAME");
+    return v ? std::atol(v) : 0L;
+  }()};
+  if (left.load() > 0 && --left == 0) ::raise(SIGKILL);
 }
 
 [[noreturn]] void throw_write_error(const fs::path& path, const std::string& what, int e) {
@@ -116,6 +128,7 @@ void write_file_atomic(const fs::path& path, std::string_view content) {
   // (A file system that cannot sync says EINVAL: nothing is lost by going on.)
   if (::fsync(fd) != 0 && errno != EINVAL) fail("", errno, true);
   if (::close(fd) != 0) fail("", errno, false);
+  maybe_die_before_rename();
   if (::rename(tmp.c_str(), path.c_str()) != 0)
     fail(" (renaming its temporary file '" + tmp.filename().string() + "' onto it)", errno, false);
   fsync_path(path.parent_path().empty() ? fs::path(".") : path.parent_path());

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "common/atomic_file.hpp"
 #include "helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -98,6 +99,9 @@ TEST(PipelineRun, QuickRunIsKilledResumedAndThenUpToDate) {
   EXPECT_NE(html.find("data-section-errors='0'"), std::string::npos);
   EXPECT_NE(html.find("<img "), std::string::npos);
   EXPECT_EQ(html.find("Not in this run: calibration/params.json"), std::string::npos);
+  // No temporary file of a killed write is left anywhere in the run folder.
+  for (auto it = fs::recursive_directory_iterator(run); it != fs::recursive_directory_iterator(); ++it)
+    EXPECT_FALSE(soilprobe::is_temporary_name(it->path().filename().string())) << it->path();
   // Progress per stage and overall, with a time-left estimate.
   EXPECT_NE(second.output.find("overall"), std::string::npos) << second.output;
   EXPECT_NE(second.output.find("left"), std::string::npos) << second.output;

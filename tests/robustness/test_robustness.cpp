@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "common/atomic_file.hpp"
 #include "common/provenance.hpp"
 #include "dem/state_file.hpp"
@@ -410,6 +412,77 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Robustness, Corpus, ::testing::ValuesIn(load_corpus()), case_name);
+
+// Every file under `dir` with its content, the provenance taken out (its date and command
+// line differ from run to run): a CSV's "# provenance:" line, a JSON object's "provenance".
+std::map<std::string, std::string> results_of(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator(); ++it) {
+    if (!it->is_regular_file()) continue;
+    std::string text = read_file(it->path());
+    const std::string name = fs::relative(it->path(), dir).string();
+    if (text.rfind("# provenance:", 0) == 0) text = text.substr(text.find('\n') + 1);
+    if (it->path().extension() == ".json") {
+      nlohmann::json j = nlohmann::json::parse(text);
+      if (j.is_object()) j.erase("provenance");
+      text = j.dump();
+    }
+    files[name] = text;
+  }
+  return files;
+}
+
+std::vector<std::string> temporaries_in(const fs::path& dir) {
+  std::vector<std::string> found;
+  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator(); ++it)
+    if (soilprobe::is_temporary_name(it->path().filename().string())) found.push_back(it->path().string());
+  return found;
+}
+
+// A command killed (SIGKILL) at each of its renames of a written temporary file onto its
+// result (SOILPROBE_TEST_KILL_BEFORE_RENAME, common/atomic_file.cpp), then run again in the
+// same folder: the temporary the kill left is removed, and the results are those of an
+// uninterrupted run (the same bits but for the provenance's date and command line).
+void expect_kill_points_resume(const std::string& args, const std::string& name) {
+  const fs::path work = fs::temp_directory_path() / ("soilprobe_kill_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  const fs::path reference = work / "reference";
+  Output r = run_shell(kExe + " " + args + " --out " + reference.string() + " 2>&1");
+  ASSERT_EQ(r.code, 0) << r.text;
+  const auto expected = results_of(reference);
+  ASSERT_FALSE(expected.empty());
+  int killed = 0;
+  for (int n = 1; n <= 12; ++n) {
+    const fs::path out = work / ("killed_" + std::to_string(n));
+    r = run_shell("SOILPROBE_TEST_KILL_BEFORE_RENAME=" + std::to_string(n) + " " + kExe + " " + args + " --out " +
+                  out.string() + " > /dev/null 2>&1; echo $?");
+    if (r.text.find("137") == std::string::npos) {  // (128 + SIGKILL) no n-th rename: done
+      EXPECT_EQ(r.text, "0\n") << "at kill point " << n;
+      break;
+    }
+    ++killed;
+    EXPECT_FALSE(temporaries_in(out).empty()) << "a kill before a rename left no temporary (point " << n << ")";
+    r = run_shell(kExe + " " + args + " --out " + out.string() + " 2>&1");
+    ASSERT_EQ(r.code, 0) << "resumed after kill point " << n << ": " << r.text;
+    EXPECT_TRUE(temporaries_in(out).empty()) << "leftovers after kill point " << n << ": " << temporaries_in(out).front();
+    const auto got = results_of(out);
+    EXPECT_EQ(got.size(), expected.size()) << "kill point " << n;
+    for (const auto& [file, text] : expected) {
+      ASSERT_TRUE(got.count(file)) << file << " missing after kill point " << n;
+      EXPECT_TRUE(got.at(file) == text) << file << " differs from the uninterrupted run's after kill point " << n;
+    }
+  }
+  EXPECT_GE(killed, 2) << "the command has fewer renames than expected";
+  if (!::testing::Test::HasFailure()) fs::remove_all(work);
+}
+
+TEST(KillTest, ASampleKilledAtEachRenameResumesToTheSameResultsAndLeavesNothing) {
+  expect_kill_points_resume("sample --quick", "sample");
+}
+
+TEST(KillTest, ADriveKilledAtEachRenameResumesToTheSameResultsAndLeavesNothing) {
+  expect_kill_points_resume("drive biaxial --material drucker-prager --increments 40", "drive");
+}
 
 // The corpus is what the issue asks for: at least 100 cases, names unique.
 TEST(CorpusFile, HasAtLeastAHundredUniqueCases) {
