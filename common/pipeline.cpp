@@ -43,11 +43,11 @@ constexpr const char* kRunLock = ".run.lock";
 class RunLock {
  public:
   explicit RunLock(const fs::path& root) {
-    fs::create_directories(root);
+    create_output_directories(root);
     const fs::path path = root / kRunLock;
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
     if (fd_ < 0)
-      throw ComputationError("cannot open the lock file '" + path.string() + "': " + std::strerror(errno));
+      throw OutputError("cannot open the lock file '" + path.string() + "': " + describe_errno(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       const int e = errno;
       ::close(fd_);
@@ -399,6 +399,10 @@ std::vector<JobStatus> Pipeline::status() const {
 std::vector<StageReport> Pipeline::run(int workers) {
   workers = std::max(1, workers);
   const RunLock lock(root_);
+  // The temporaries of writes that killed runs and jobs left anywhere in the run folder (a
+  // job's own command cleans only its folder and the one below, and only when it reruns).
+  if (const std::size_t n = remove_stale_temporaries(root_, 8))
+    spdlog::info("run: removed {} temporary file(s) of killed earlier runs", n);
   const StopSignals stop_signals;
   const HeldExecutable held(executable_);
   // argv[0] of the jobs: the executable's path (resolved when it is /proc/self/exe).
@@ -477,7 +481,7 @@ std::vector<StageReport> Pipeline::run(int workers) {
         const Todo& t = todo[next++];
         const Job& job = *t.job;
         const fs::path out = root_ / job.out;
-        fs::create_directories(out);
+        create_output_directories(out);
         std::error_code ec;
         fs::remove(out / kJobRecord, ec);
         const pid_t pid = spawn_job(held.path(), argv0, job.args, root_, job.out, fs::absolute(out / kJobLog));

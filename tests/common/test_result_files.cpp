@@ -1,12 +1,19 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/response_schema.hpp"
 #include "common/result_files.hpp"
+#include "common/text.hpp"
 
 using namespace soilprobe;
 namespace fs = std::filesystem;
@@ -44,6 +51,79 @@ TEST(AtomicFile, AnAbandonedWriteLeavesTheOldContent) {
   int n = 0;
   for (auto& e : fs::directory_iterator(d)) n += e.is_regular_file();
   EXPECT_EQ(n, 1);
+}
+
+// A write that cannot be made is an OutputError (exit code 4) naming the path and the reason.
+TEST(AtomicFile, AWriteUnderAFileIsAnOutputErrorNamingIt) {
+  const fs::path d = temp_dir("under_file");
+  write_file_atomic(d / "f", "x");
+  for (const fs::path& target : {d / "f" / "a.txt", d / "f" / "sub" / "a.txt"}) {
+    try {
+      write_file_atomic(target, "y");
+      FAIL() << "no error for " << target;
+    } catch (const OutputError& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + (d / "f").string() + "' is a file, not a folder"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(create_output_directories(d / "f"), OutputError);
+  EXPECT_THROW(create_output_directories(""), OutputError);
+  EXPECT_THROW(ensure_writable_folder("/dev/null"), OutputError);
+  EXPECT_EQ(read_file(d / "f"), "x");
+}
+
+TEST(AtomicFile, AFullDiskIsNamed) {
+  const std::string text = describe_errno(ENOSPC);
+  EXPECT_NE(text.find(std::strerror(ENOSPC)), std::string::npos) << text;
+  EXPECT_NE(text.find("ENOSPC"), std::string::npos) << text;
+  EXPECT_NE(describe_errno(EACCES).find(std::strerror(EACCES)), std::string::npos);
+}
+
+namespace {
+// The PID of a process that has ended (a child, waited for).
+pid_t dead_pid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
+}
+}  // namespace
+
+TEST(AtomicFile, TemporaryNamesAreRecognised) {
+  long pid = 0;
+  EXPECT_TRUE(is_temporary_name(".biaxial.csv.tmp.1234.0", &pid));
+  EXPECT_EQ(pid, 1234);
+  EXPECT_TRUE(is_temporary_name(".a.tmp.b.tmp.7.12", &pid));
+  EXPECT_EQ(pid, 7);
+  for (const char* name : {"biaxial.csv.tmp.1234.0", ".tmp.1.2", ".a.tmp.1.", ".a.tmp..2", ".a.tmp.x.2",
+                           ".a.tmp.1.2x", ".a.csv", ".run.lock", ".a.tmp.12"})
+    EXPECT_FALSE(is_temporary_name(name)) << name;
+}
+
+// A kill during a write leaves `.NAME.tmp.PID.N`: the next command removes those of dead
+// processes, in the folder and the one below, never a live process's or any other file.
+TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemoved) {
+  const fs::path d = temp_dir("stale");
+  const std::string dead = std::to_string(dead_pid());
+  const std::string live = std::to_string(::getppid());  // (this test's parent lives on)
+  const std::string mine = std::to_string(::getpid());
+  for (const fs::path& f : {d / (".summary.json.tmp." + dead + ".0"), d / "runs" / (".probe_001.json.tmp." + dead + ".3"),
+                            d / (".biaxial.csv.tmp." + live + ".0"), d / (".biaxial.csv.tmp." + mine + ".1"),
+                            d / "runs" / "deep" / (".x.tmp." + dead + ".0"), d / (".keep.tmp." + dead),
+                            d / "summary.json", d / ".job.json"})
+    write_file_atomic(f, "x");
+  EXPECT_EQ(remove_stale_temporaries(d, 1), 2u);
+  EXPECT_FALSE(fs::exists(d / (".summary.json.tmp." + dead + ".0")));
+  EXPECT_FALSE(fs::exists(d / "runs" / (".probe_001.json.tmp." + dead + ".3")));
+  EXPECT_TRUE(fs::exists(d / (".biaxial.csv.tmp." + live + ".0")));
+  EXPECT_TRUE(fs::exists(d / (".biaxial.csv.tmp." + mine + ".1")));
+  EXPECT_TRUE(fs::exists(d / "runs" / "deep" / (".x.tmp." + dead + ".0")));  // below the depth
+  EXPECT_TRUE(fs::exists(d / (".keep.tmp." + dead)));
+  EXPECT_TRUE(fs::exists(d / "summary.json"));
+  EXPECT_TRUE(fs::exists(d / ".job.json"));
+  EXPECT_EQ(remove_stale_temporaries(d, 2), 1u);
+  EXPECT_EQ(remove_stale_temporaries(d / "missing", 2), 0u);
 }
 
 TEST(AtomicFile, ReadingAMissingFileNamesIt) {
@@ -153,4 +233,29 @@ TEST(JsonResult, CarriesProvenanceBesideThePayload) {
   EXPECT_EQ(j["provenance"]["seed"], 7);
   write_file_atomic(d / "broken.json", "{\"a\": ");
   EXPECT_THROW(read_json_file(d / "broken.json"), InputError);
+}
+
+// Hexadecimal is no number of a soilprobe input (strtod reads "0x10" as 16).
+TEST(CsvTable, AHexadecimalFieldIsRefused) {
+  double v = 0;
+  EXPECT_FALSE(parse_whole_number("0x10", v));
+  EXPECT_FALSE(parse_whole_number(" 0X1p3 ", v));
+  EXPECT_TRUE(parse_whole_number("1e3", v));
+  EXPECT_EQ(v, 1000.0);
+}
+
+// The readers of result tables name a NaN or a value out of range by file, row and column.
+TEST(CsvTable, RequiredValuesAreNamedByRowAndColumn) {
+  CsvTable t({"a", "b"});
+  t.add_row({0.0, 1.0});
+  t.add_row({std::nan(""), 2.0});
+  EXPECT_NO_THROW(schema::require_values(t, {"b"}, "t.csv", 0.0, 2.0));
+  try {
+    schema::require_values(t, {"a"}, "t.csv");
+    FAIL() << "a NaN was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "t.csv: row 2, column 'a': expected a finite number, got nan");
+  }
+  EXPECT_THROW(schema::require_values(t, {"b"}, "t.csv", 0.0, 1.5), InputError);
+  EXPECT_THROW(schema::require_values(t, {"c"}, "t.csv"), InputError);
 }
