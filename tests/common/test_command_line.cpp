@@ -23,8 +23,8 @@ struct Result {
   std::string output;  // stdout and stderr together
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(SOILPROBE_BIN_DIR) + "/soilprobe " + args + " 2>&1";
+// The output and exit code of a shell command line.
+Result run_command(const std::string& cmd) {
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -33,16 +33,12 @@ Result run(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-// As run(), the command given to /bin/sh as it is (stderr included).
-Result run_in_shell(const std::string& script) {
-  const std::string cmd = "sh -c \"" + script + "\" 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+Result run(const std::string& args) {
+  return run_command(std::string(SOILPROBE_BIN_DIR) + "/soilprobe " + args + " 2>&1");
 }
+
+// As run(), the command given to /bin/sh as it is (stderr included).
+Result run_in_shell(const std::string& script) { return run_command("sh -c \"" + script + "\" 2>&1"); }
 
 std::string temp_file(const std::string& name, const std::string& text) {
   const auto p = std::filesystem::temp_directory_path() / ("soilprobe_cli_" + name);

@@ -84,7 +84,7 @@ TEST(VonWolffersdorff, NegativeVoidRatioAndBadPropsAreClearErrors) {
   const UpdateResult r = law.update(voigt({1e-5, 0, 0, 0}), 1.0, pt.stress, pt.statev, c);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("void ratio e = -0.1 <= 0"), std::string::npos) << r.message;
-  // A bad state is bad input (issue 31): a smaller increment, retried from the same STATEV,
+  // A bad state is bad input: a smaller increment, retried from the same STATEV,
   // cannot repair it, so it gets the bad-input PNEWDT like every other bad input.
   EXPECT_EQ(r.pnewdt, kBadInputPnewdt);
   EXPECT_EQ(pt.stress, before);
